@@ -1,0 +1,1 @@
+//! cbf-core (being written).

@@ -1,0 +1,1 @@
+//! robot-kin (being written).
