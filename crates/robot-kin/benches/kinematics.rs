@@ -1,1 +1,53 @@
-fn main() {}
+//! Per-control-step kinematics of the built-in Panda: FK of the flange plus its 6 x 7 Jacobian
+//! (target median <= 0.3 us), and the same plus the image Jacobian of one point (<= 0.5 us).
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{IsometryMatrix3, Matrix2xX, Matrix6xX, Point3, Translation3};
+use robot_kin::{panda, Camera, KinematicsCache, SerialChain};
+
+fn kinematics(c: &mut Criterion) {
+    let chain = SerialChain::panda();
+    let mut cache = KinematicsCache::new(&chain);
+    let mut jacobian = Matrix6xX::zeros(chain.dof());
+    let mut image = Matrix2xX::zeros(chain.dof());
+    let tip = chain.tip_frame();
+    let camera = Camera::new(
+        chain
+            .frame(
+                panda::FLANGE_LINK,
+                IsometryMatrix3::from_parts(Translation3::new(0.05, 0.0, 0.05), Default::default()),
+            )
+            .expect("flange is on the chain"),
+    );
+    let q = panda::READY;
+    chain.forward(&q, &mut cache).expect("valid q");
+    // A point 0.5 m in front of the camera at the ready pose.
+    let camera_pose = cache.pose(camera.frame()).expect("own frame");
+    let point = camera_pose * Point3::new(0.05, -0.03, 0.5);
+
+    c.bench_function("panda_fk_tip_and_jacobian", |b| {
+        b.iter(|| {
+            chain.forward(black_box(&q), &mut cache).expect("valid q");
+            let pose = cache.pose(&tip).expect("own frame");
+            cache.jacobian(&tip, &mut jacobian).expect("6 x 7");
+            black_box((&pose, &jacobian));
+        })
+    });
+
+    c.bench_function("panda_fk_tip_jacobian_and_image_jacobian", |b| {
+        b.iter(|| {
+            chain.forward(black_box(&q), &mut cache).expect("valid q");
+            let pose = cache.pose(&tip).expect("own frame");
+            cache.jacobian(&tip, &mut jacobian).expect("6 x 7");
+            let projection = camera
+                .image_jacobian(&cache, black_box(&point), &mut image)
+                .expect("in front");
+            black_box((&pose, &jacobian, &projection, &image));
+        })
+    });
+}
+
+criterion_group!(benches, kinematics);
+criterion_main!(benches);

@@ -1,0 +1,222 @@
+//! A pinhole camera on a chain frame: projection of a world point and the image Jacobian of a
+//! point feature (MATH.md section 7).
+
+use nalgebra::{
+    Dyn, IsometryMatrix3, Matrix, Matrix2x6, Point3, RawStorageMut, Vector2, Vector3, U2,
+};
+
+use crate::cache::KinematicsCache;
+use crate::error::{KinError, ModelError};
+use crate::frame::Frame;
+
+/// The smallest depth `Z` (m) at which a point counts as in front of the camera; at or below it
+/// projection is an error ([`KinError::PointNotInFront`]) rather than a huge or infinite number.
+pub const MIN_DEPTH: f64 = 1e-9;
+
+/// Pinhole intrinsics: pixel `u = fx * x + cx`, `v = fy * y + cy` for normalised `(x, y)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Intrinsics {
+    fx: f64,
+    fy: f64,
+    cx: f64,
+    cy: f64,
+}
+
+impl Intrinsics {
+    /// Focal lengths `fx, fy` (pixels, positive) and principal point `cx, cy` (pixels).
+    pub fn new(fx: f64, fy: f64, cx: f64, cy: f64) -> Result<Self, ModelError> {
+        for (field, value, positive) in [
+            ("fx", fx, true),
+            ("fy", fy, true),
+            ("cx", cx, false),
+            ("cy", cy, false),
+        ] {
+            if !value.is_finite() || (positive && value <= 0.0) {
+                return Err(ModelError::InvalidIntrinsics { field, value });
+            }
+        }
+        Ok(Self { fx, fy, cx, cy })
+    }
+
+    /// `(fx, fy, cx, cy)`.
+    pub fn values(&self) -> (f64, f64, f64, f64) {
+        (self.fx, self.fy, self.cx, self.cy)
+    }
+
+    /// Pixel coordinates of the normalised image point `s`.
+    pub fn to_pixel(&self, s: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(self.fx * s.x + self.cx, self.fy * s.y + self.cy)
+    }
+}
+
+/// Where a world point lands in the camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Projection {
+    /// The point in camera coordinates `(X, Y, Z)`, m; `Z > MIN_DEPTH`.
+    pub camera_point: Vector3<f64>,
+    /// Normalised image coordinates `s = (X/Z, Y/Z)`.
+    pub normalized: Vector2<f64>,
+    /// Pixel coordinates, when the camera has intrinsics.
+    pub pixel: Option<Vector2<f64>>,
+}
+
+impl Projection {
+    /// Depth `Z` of the point along the optical axis, m.
+    pub fn depth(&self) -> f64 {
+        self.camera_point.z
+    }
+}
+
+/// A camera rigidly mounted on a chain: its optical frame (z along the optical axis, x to the
+/// right and y down in the image) is a [`Frame`] of the chain, i.e. a link frame and the camera's
+/// extrinsic offset.
+///
+/// World points are in the chain's base frame.
+#[derive(Debug, Clone, Copy)]
+pub struct Camera {
+    frame: Frame,
+    intrinsics: Option<Intrinsics>,
+}
+
+impl Camera {
+    /// A camera whose optical frame is `frame`, e.g.
+    /// `chain.frame("panda_link8", extrinsic)?`, without intrinsics.
+    pub fn new(frame: Frame) -> Self {
+        Self {
+            frame,
+            intrinsics: None,
+        }
+    }
+
+    /// The same camera with pixel intrinsics.
+    pub fn with_intrinsics(self, intrinsics: Intrinsics) -> Self {
+        Self {
+            intrinsics: Some(intrinsics),
+            ..self
+        }
+    }
+
+    /// The optical frame.
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// The intrinsics, if any.
+    pub fn intrinsics(&self) -> Option<&Intrinsics> {
+        self.intrinsics.as_ref()
+    }
+
+    /// Projection of the static world point `p` (base frame, m) at the configuration held by
+    /// `cache`: `(X, Y, Z) = R_cw (p - p_c)`, `s = (X/Z, Y/Z)`, and pixels if intrinsics are set.
+    pub fn project(
+        &self,
+        cache: &KinematicsCache,
+        p: &Point3<f64>,
+    ) -> Result<Projection, KinError> {
+        self.project_from(&cache.pose(&self.frame)?, p)
+    }
+
+    /// Projection of `p` for the camera pose `pose` (optical frame in base frame).
+    fn project_from(
+        &self,
+        pose: &IsometryMatrix3<f64>,
+        p: &Point3<f64>,
+    ) -> Result<Projection, KinError> {
+        if let Some(index) = p.iter().position(|v| !v.is_finite()) {
+            return Err(KinError::NonFiniteInput {
+                what: "world point",
+                index,
+            });
+        }
+        let camera_point = pose
+            .rotation
+            .inverse_transform_vector(&(p.coords - pose.translation.vector));
+        let depth = camera_point.z;
+        if depth.is_nan() || depth <= MIN_DEPTH {
+            return Err(KinError::PointNotInFront { depth });
+        }
+        let normalized = Vector2::new(camera_point.x / depth, camera_point.y / depth);
+        Ok(Projection {
+            camera_point,
+            normalized,
+            pixel: self.intrinsics.map(|k| k.to_pixel(&normalized)),
+        })
+    }
+
+    /// The 2 x n image Jacobian `ds/dq` of the normalised coordinates of the static world point
+    /// `p` (base frame, m) into `out`, and the point's [`Projection`].
+    ///
+    /// Equal to `L_s * blockdiag(R_cw, R_cw) * J_c` (MATH.md section 7) with `J_c` the geometric
+    /// Jacobian of the camera frame origin in base axes, computed here without forming either
+    /// factor: a revolute joint with axis `z_j` through `o_j` moves the point in camera
+    /// coordinates by `dX/dq_j = -R_cw (z_j x (p - o_j))`, a prismatic one by `-R_cw z_j`, and
+    /// `ds = [dX/Z - x dZ/Z, dY/Z - y dZ/Z]`. Pixel rows are these rows times `fx` and `fy`.
+    pub fn image_jacobian<S>(
+        &self,
+        cache: &KinematicsCache,
+        p: &Point3<f64>,
+        out: &mut Matrix<f64, U2, Dyn, S>,
+    ) -> Result<Projection, KinError>
+    where
+        S: RawStorageMut<f64, U2, Dyn>,
+    {
+        if out.ncols() != cache.dof() {
+            return Err(KinError::Dimension {
+                what: "image jacobian columns",
+                expected: cache.dof(),
+                got: out.ncols(),
+            });
+        }
+        let pose = cache.pose(&self.frame)?;
+        let projection = self.project_from(&pose, p)?;
+        let rotation = pose.rotation;
+        let inv_z = 1.0 / projection.depth();
+        let s = projection.normalized;
+        for j in 0..cache.dof() {
+            let mut column = out.column_mut(j);
+            if j >= self.frame.moved_by() {
+                column.fill(0.0);
+                continue;
+            }
+            let (axis, on_axis, rotational) = cache.joint_axis(j);
+            let world = if rotational {
+                axis.cross(&(p.coords - on_axis))
+            } else {
+                axis
+            };
+            let d = -rotation.inverse_transform_vector(&world);
+            column[0] = (d.x - s.x * d.z) * inv_z;
+            column[1] = (d.y - s.y * d.z) * inv_z;
+        }
+        Ok(projection)
+    }
+}
+
+/// The interaction matrix `L_s` of a point feature at normalised coordinates `s = (x, y)` and
+/// depth `z` (m): `s' = L_s (v, w)` with the camera twist `(v, w)` in camera axes
+/// (MATH.md section 7). `z` must exceed [`MIN_DEPTH`].
+pub fn interaction_matrix(s: &Vector2<f64>, z: f64) -> Result<Matrix2x6<f64>, KinError> {
+    if z.is_nan() || z <= MIN_DEPTH {
+        return Err(KinError::PointNotInFront { depth: z });
+    }
+    if z.is_infinite() {
+        return Err(KinError::NonFiniteInput {
+            what: "depth",
+            index: 0,
+        });
+    }
+    if let Some(index) = s.iter().position(|v| !v.is_finite()) {
+        return Err(KinError::NonFiniteInput {
+            what: "image point",
+            index,
+        });
+    }
+    let (x, y) = (s.x, s.y);
+    let iz = 1.0 / z;
+    #[rustfmt::skip]
+    let l = Matrix2x6::new(
+        -iz, 0.0, x * iz, x * y, -(1.0 + x * x), y,
+        0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x,
+    );
+    Ok(l)
+}

@@ -1,0 +1,268 @@
+//! [`SerialChain`]: the validated chain between two links, its constant transforms folded and
+//! every joint axis turned into the local z axis, and the forward pass that fills a
+//! [`KinematicsCache`].
+
+use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use nalgebra::{IsometryMatrix3, Vector3};
+
+use crate::cache::KinematicsCache;
+use crate::error::{KinError, ModelError};
+use crate::frame::Frame;
+use crate::geometry::align_z_to;
+use crate::spec::{JointKind, JointSpec};
+use crate::urdf;
+
+/// One variable joint as the forward pass sees it: the constant transform from the previous
+/// joint's internal frame (after its motion) to this joint's internal frame (before its motion),
+/// in which the joint axis is `+z`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Step {
+    pub(crate) before: IsometryMatrix3<f64>,
+    pub(crate) rotational: bool,
+}
+
+/// Where a link of the chain sits: rigidly on the internal frame of joint `joint` (`None`: on the
+/// base), at a constant `offset` from it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Anchor {
+    pub(crate) joint: Option<usize>,
+    pub(crate) offset: IsometryMatrix3<f64>,
+}
+
+/// A serial kinematic chain from a base link to a tip link, with `dof()` variable joints in
+/// base-to-tip order.
+///
+/// Built once (from a URDF or [`SerialChain::panda`]); evaluated with [`SerialChain::forward`]
+/// into a caller-owned [`KinematicsCache`]. Fixed joints are folded into constant transforms;
+/// joints off the base-to-tip path are ignored. Every pose and Jacobian is expressed in the
+/// **base link frame**; lengths are in metres, angles in radians.
+#[derive(Debug, Clone)]
+pub struct SerialChain {
+    id: u64,
+    base: String,
+    tip: String,
+    joint_names: Vec<String>,
+    kinds: Vec<JointKind>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    velocity: Vec<f64>,
+    steps: Vec<Step>,
+    /// The links of the path, base first, tip last.
+    links: Vec<(String, Anchor)>,
+}
+
+/// Every chain gets its own identity, so that a frame or cache of one chain cannot be used
+/// with another by mistake (clones share it: they are the same chain).
+fn next_chain_id() -> u64 {
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
+}
+
+impl SerialChain {
+    /// The chain from link `base` down to link `tip` of the URDF text `xml`.
+    ///
+    /// The whole file is validated (see [`ModelError`] for every check), then the joints on the
+    /// path become the chain's variables in base-to-tip order.
+    pub fn from_urdf_str(xml: &str, base: &str, tip: &str) -> Result<Self, ModelError> {
+        let specs = urdf::chain_specs(xml, base, tip)?;
+        Ok(Self::from_specs(base, &specs))
+    }
+
+    /// [`SerialChain::from_urdf_str`] on the contents of the file at `path`.
+    pub fn from_urdf_file(
+        path: impl AsRef<Path>,
+        base: &str,
+        tip: &str,
+    ) -> Result<Self, ModelError> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_urdf_str(&xml, base, tip)
+    }
+
+    /// Builds the chain from validated joints (the path from `base`, in order).
+    pub(crate) fn from_specs(base: &str, specs: &[JointSpec]) -> Self {
+        let dof = specs.iter().filter(|s| s.motion.is_some()).count();
+        let mut chain = Self {
+            id: next_chain_id(),
+            base: base.to_owned(),
+            tip: specs.last().map_or(base, |s| s.child.as_str()).to_owned(),
+            joint_names: Vec::with_capacity(dof),
+            kinds: Vec::with_capacity(dof),
+            lower: Vec::with_capacity(dof),
+            upper: Vec::with_capacity(dof),
+            velocity: Vec::with_capacity(dof),
+            steps: Vec::with_capacity(dof),
+            links: Vec::with_capacity(specs.len() + 1),
+        };
+        let mut anchor = Anchor {
+            joint: None,
+            offset: IsometryMatrix3::identity(),
+        };
+        chain.links.push((base.to_owned(), anchor));
+        for spec in specs {
+            let to_joint = anchor.offset * spec.origin;
+            match spec.motion {
+                None => anchor.offset = to_joint,
+                Some(motion) => {
+                    // Rot(axis, q) = A Rz(q) A^T with A z = axis: the joint's internal frame is
+                    // the URDF joint frame times A, and the child link sits at A^T from it.
+                    let align = align_z_to(&motion.axis);
+                    chain.steps.push(Step {
+                        before: to_joint * align,
+                        rotational: motion.kind.is_rotational(),
+                    });
+                    anchor = Anchor {
+                        joint: Some(chain.steps.len() - 1),
+                        offset: IsometryMatrix3::from_parts(Default::default(), align.inverse()),
+                    };
+                    chain.joint_names.push(spec.name.clone());
+                    chain.kinds.push(motion.kind);
+                    chain.lower.push(motion.lower);
+                    chain.upper.push(motion.upper);
+                    chain.velocity.push(motion.velocity);
+                }
+            }
+            chain.links.push((spec.child.clone(), anchor));
+        }
+        chain
+    }
+
+    /// Number of variable joints `n` (the length of `q`, the number of Jacobian columns).
+    pub fn dof(&self) -> usize {
+        self.steps.len()
+    }
+
+    /// Name of the base link: the frame whose axes every result is expressed in.
+    pub fn base_link(&self) -> &str {
+        &self.base
+    }
+
+    /// Name of the tip link.
+    pub fn tip_link(&self) -> &str {
+        &self.tip
+    }
+
+    /// Names of the links on the chain, base first, tip last (fixed-joint links included).
+    pub fn link_names(&self) -> impl ExactSizeIterator<Item = &str> + '_ {
+        self.links.iter().map(|(name, _)| name.as_str())
+    }
+
+    /// Names of the variable joints in base-to-tip order (the order of `q`).
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// Kind of each variable joint, in the order of `q`.
+    pub fn joint_kinds(&self) -> &[JointKind] {
+        &self.kinds
+    }
+
+    /// Lower position limits (rad or m), `-inf` for continuous joints.
+    pub fn lower_limits(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// Upper position limits (rad or m), `+inf` for continuous joints.
+    pub fn upper_limits(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// Velocity limits (rad/s or m/s), `+inf` where the file gives none (continuous joints only).
+    pub fn velocity_limits(&self) -> &[f64] {
+        &self.velocity
+    }
+
+    /// A frame rigidly attached to link `link` of the chain at the constant `offset` (the pose of
+    /// the new frame in the link frame, e.g. a tool centre point or a camera mount).
+    pub fn frame(&self, link: &str, offset: IsometryMatrix3<f64>) -> Result<Frame, ModelError> {
+        if !offset
+            .rotation
+            .matrix()
+            .iter()
+            .chain(offset.translation.vector.iter())
+            .all(|v| v.is_finite())
+        {
+            return Err(ModelError::NonFiniteOffset { what: "frame" });
+        }
+        let (_, anchor) = self
+            .links
+            .iter()
+            .find(|(name, _)| name == link)
+            .ok_or_else(|| ModelError::LinkNotOnChain {
+                link: link.to_owned(),
+            })?;
+        Ok(Frame::new(self.id, anchor.joint, anchor.offset * offset))
+    }
+
+    /// The frame of the link `link` itself (no offset).
+    pub fn link_frame(&self, link: &str) -> Result<Frame, ModelError> {
+        self.frame(link, IsometryMatrix3::identity())
+    }
+
+    /// The tip link's frame.
+    pub fn tip_frame(&self) -> Frame {
+        let (_, anchor) = self
+            .links
+            .last()
+            .expect("a chain always holds its base link");
+        Frame::new(self.id, anchor.joint, anchor.offset)
+    }
+
+    /// Forward kinematics at `q` (length [`dof`](Self::dof), finite; limits are not enforced):
+    /// computes every joint frame once into `cache`, for any number of pose and Jacobian queries
+    /// afterwards. Allocates nothing.
+    pub fn forward(&self, q: &[f64], cache: &mut KinematicsCache) -> Result<(), KinError> {
+        if cache.chain_id() != self.id {
+            return Err(KinError::ForeignChain { what: "cache" });
+        }
+        if q.len() != self.dof() {
+            return Err(KinError::Dimension {
+                what: "q",
+                expected: self.dof(),
+                got: q.len(),
+            });
+        }
+        if let Some(index) = q.iter().position(|v| !v.is_finite()) {
+            return Err(KinError::NonFiniteInput { what: "q", index });
+        }
+        cache.fill(&self.steps, q);
+        Ok(())
+    }
+
+    pub(crate) fn id(&self) -> u64 {
+        self.id
+    }
+
+    pub(crate) fn steps(&self) -> &[Step] {
+        &self.steps
+    }
+}
+
+/// The motion of one joint applied to its internal frame: `before * Rz(q)` or `before * Tz(q)`,
+/// written out on the columns (no generic matrix product).
+#[inline(always)]
+pub(crate) fn joint_motion(
+    before: &IsometryMatrix3<f64>,
+    rotational: bool,
+    q: f64,
+) -> IsometryMatrix3<f64> {
+    let mut frame = *before;
+    if rotational {
+        let (s, c) = q.sin_cos();
+        let m = before.rotation.matrix();
+        let x: Vector3<f64> = m.column(0).into();
+        let y: Vector3<f64> = m.column(1).into();
+        let r = frame.rotation.matrix_mut_unchecked();
+        r.set_column(0, &(x * c + y * s));
+        r.set_column(1, &(y * c - x * s));
+    } else {
+        let z: Vector3<f64> = before.rotation.matrix().column(2).into();
+        frame.translation.vector += z * q;
+    }
+    frame
+}

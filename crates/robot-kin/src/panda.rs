@@ -1,0 +1,92 @@
+//! The Franka Emika Panda, built in from its public data sheet (MATH.md section 9).
+//!
+//! The kinematics are Craig's modified Denavit-Hartenberg parameters: the transform from link
+//! `i-1` to link `i` is `RotX(alpha_i) TransX(a_i) RotZ(q_i) TransZ(d_i)` (the table's row `i`
+//! holds `a_{i-1}, alpha_{i-1}` in Craig's indexing). As a URDF joint origin that is
+//! `xyz = (a, -sin(alpha) d, cos(alpha) d)`, `rpy = (alpha, 0, 0)`, axis `+z`. The flange
+//! (`panda_link8`) is `d = 0.107` m further along z of link 7, through the fixed joint
+//! `panda_joint8`. Link and joint names follow franka_description.
+
+use std::f64::consts::FRAC_PI_2;
+
+use crate::geometry::origin;
+use crate::spec::{JointKind, JointMotion, JointSpec};
+use crate::SerialChain;
+
+/// Lower joint position limits, rad.
+pub const LOWER_LIMITS: [f64; 7] = [
+    -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973,
+];
+/// Upper joint position limits, rad.
+pub const UPPER_LIMITS: [f64; 7] = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973];
+/// Joint velocity limits, rad/s.
+pub const VELOCITY_LIMITS: [f64; 7] = [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61];
+/// Joint acceleration limits, rad/s^2.
+pub const ACCELERATION_LIMITS: [f64; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
+/// Joint jerk limits, rad/s^3.
+pub const JERK_LIMITS: [f64; 7] = [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0];
+/// The usual "ready" configuration `[0, -pi/4, 0, -3pi/4, 0, pi/2, pi/4]`, rad.
+pub const READY: [f64; 7] = [
+    0.0,
+    -std::f64::consts::FRAC_PI_4,
+    0.0,
+    -3.0 * std::f64::consts::FRAC_PI_4,
+    0.0,
+    FRAC_PI_2,
+    std::f64::consts::FRAC_PI_4,
+];
+
+/// Modified DH rows `(a, d, alpha)` of joints 1..7, m and rad.
+pub const DH: [(f64, f64, f64); 7] = [
+    (0.0, 0.333, 0.0),
+    (0.0, 0.0, -FRAC_PI_2),
+    (0.0, 0.316, FRAC_PI_2),
+    (0.0825, 0.0, FRAC_PI_2),
+    (-0.0825, 0.384, -FRAC_PI_2),
+    (0.0, 0.0, FRAC_PI_2),
+    (0.088, 0.0, FRAC_PI_2),
+];
+
+/// Distance from link 7 to the flange along link 7's z axis, m.
+pub const FLANGE: f64 = 0.107;
+
+/// Name of the base link.
+pub const BASE_LINK: &str = "panda_link0";
+/// Name of the flange link (the tip of [`SerialChain::panda`]).
+pub const FLANGE_LINK: &str = "panda_link8";
+
+fn dh_origin(a: f64, d: f64, alpha: f64) -> nalgebra::IsometryMatrix3<f64> {
+    let (s, c) = alpha.sin_cos();
+    origin([a, -s * d, c * d], [alpha, 0.0, 0.0])
+}
+
+impl SerialChain {
+    /// The built-in Franka Emika Panda from `panda_link0` (base) to `panda_link8` (flange):
+    /// seven revolute joints `panda_joint1..7` with the data sheet limits, no file needed.
+    /// Identical to loading `tests/fixtures/panda.urdf` of this crate.
+    pub fn panda() -> Self {
+        let mut specs: Vec<JointSpec> = DH
+            .iter()
+            .enumerate()
+            .map(|(i, &(a, d, alpha))| JointSpec {
+                name: format!("panda_joint{}", i + 1),
+                child: format!("panda_link{}", i + 1),
+                origin: dh_origin(a, d, alpha),
+                motion: Some(JointMotion {
+                    kind: JointKind::Revolute,
+                    axis: nalgebra::Vector3::z(),
+                    lower: LOWER_LIMITS[i],
+                    upper: UPPER_LIMITS[i],
+                    velocity: VELOCITY_LIMITS[i],
+                }),
+            })
+            .collect();
+        specs.push(JointSpec {
+            name: "panda_joint8".to_owned(),
+            child: FLANGE_LINK.to_owned(),
+            origin: origin([0.0, 0.0, FLANGE], [0.0; 3]),
+            motion: None,
+        });
+        Self::from_specs(BASE_LINK, &specs)
+    }
+}
