@@ -3,7 +3,7 @@
 
 use nalgebra::{Dyn, IsometryMatrix3, Matrix, RawStorageMut, Vector3, U6};
 
-use crate::chain::{joint_motion, SerialChain, Step};
+use crate::chain::{joint_motion, SerialChain, Step, MAX_COORDINATE};
 use crate::error::KinError;
 use crate::frame::Frame;
 
@@ -51,6 +51,16 @@ impl KinematicsCache {
             previous = *frame;
         }
         self.q.copy_from_slice(q);
+    }
+
+    /// Every joint frame origin within [`MAX_COORDINATE`] (NaN fails too).
+    pub(crate) fn positions_in_range(&self) -> bool {
+        self.joints.iter().all(|f| {
+            f.translation
+                .vector
+                .iter()
+                .all(|v| v.abs() <= MAX_COORDINATE)
+        })
     }
 
     /// The configuration the cache holds.

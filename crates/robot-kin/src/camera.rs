@@ -8,6 +8,7 @@ use nalgebra::{
 use crate::cache::KinematicsCache;
 use crate::error::{KinError, ModelError};
 use crate::frame::Frame;
+use crate::MAX_COORDINATE;
 
 /// The smallest depth `Z` (m) at which a point counts as in front of the camera; at or below it
 /// projection is an error ([`KinError::PointNotInFront`]) rather than a huge or infinite number.
@@ -31,7 +32,8 @@ impl Intrinsics {
             ("cx", cx, false),
             ("cy", cy, false),
         ] {
-            if !value.is_finite() || (positive && value <= 0.0) {
+            let in_range = value.is_finite() && value.abs() <= MAX_COORDINATE;
+            if !in_range || (positive && value <= 0.0) {
                 return Err(ModelError::InvalidIntrinsics { field, value });
             }
         }
@@ -126,6 +128,11 @@ impl Camera {
             return Err(KinError::NonFiniteInput {
                 what: "world point",
                 index,
+            });
+        }
+        if p.iter().any(|v| v.abs() > MAX_COORDINATE) {
+            return Err(KinError::OutOfRange {
+                what: "world point",
             });
         }
         let camera_point = pose

@@ -14,6 +14,11 @@ use crate::geometry::align_z_to;
 use crate::spec::{JointKind, JointSpec};
 use crate::urdf;
 
+/// The largest coordinate magnitude (m) anywhere in the kinematics: URDF origins, frame offsets,
+/// world points and every computed position must stay within it, so that no sum, difference or
+/// cross product can overflow to infinity or NaN. Beyond it the result is an error.
+pub const MAX_COORDINATE: f64 = 1e100;
+
 /// One variable joint as the forward pass sees it: the constant transform from the previous
 /// joint's internal frame (after its motion) to this joint's internal frame (before its motion),
 /// in which the joint axis is `+z`.
@@ -180,14 +185,14 @@ impl SerialChain {
     /// A frame rigidly attached to link `link` of the chain at the constant `offset` (the pose of
     /// the new frame in the link frame, e.g. a tool centre point or a camera mount).
     pub fn frame(&self, link: &str, offset: IsometryMatrix3<f64>) -> Result<Frame, ModelError> {
-        if !offset
-            .rotation
-            .matrix()
+        let rotation_finite = offset.rotation.matrix().iter().all(|v| v.is_finite());
+        let translation_in_range = offset
+            .translation
+            .vector
             .iter()
-            .chain(offset.translation.vector.iter())
-            .all(|v| v.is_finite())
-        {
-            return Err(ModelError::NonFiniteOffset { what: "frame" });
+            .all(|v| v.abs() <= MAX_COORDINATE);
+        if !(rotation_finite && translation_in_range) {
+            return Err(ModelError::InvalidOffset { what: "frame" });
         }
         let (_, anchor) = self
             .links
@@ -216,6 +221,9 @@ impl SerialChain {
     /// Forward kinematics at `q` (length [`dof`](Self::dof), finite; limits are not enforced):
     /// computes every joint frame once into `cache`, for any number of pose and Jacobian queries
     /// afterwards. Allocates nothing.
+    ///
+    /// After an error the cache's content is unspecified until the next successful call
+    /// (only [`KinError::OutOfRange`] is detected after the cache was written).
     pub fn forward(&self, q: &[f64], cache: &mut KinematicsCache) -> Result<(), KinError> {
         if cache.chain_id() != self.id {
             return Err(KinError::ForeignChain { what: "cache" });
@@ -231,7 +239,13 @@ impl SerialChain {
             return Err(KinError::NonFiniteInput { what: "q", index });
         }
         cache.fill(&self.steps, q);
-        Ok(())
+        if cache.positions_in_range() {
+            Ok(())
+        } else {
+            Err(KinError::OutOfRange {
+                what: "joint frame position",
+            })
+        }
     }
 
     pub(crate) fn id(&self) -> u64 {

@@ -112,6 +112,17 @@ pub enum ModelError {
         /// The field.
         field: JointField,
     },
+    /// A length is so large (above [`MAX_COORDINATE`](crate::MAX_COORDINATE) m in magnitude)
+    /// that the kinematics could overflow.
+    #[error("joint `{joint}`: {field} value {value} exceeds the largest supported coordinate")]
+    OutOfRange {
+        /// The joint.
+        joint: String,
+        /// The field.
+        field: JointField,
+        /// The value read.
+        value: f64,
+    },
     /// The joint axis is the zero vector.
     #[error("joint `{joint}`: axis xyz is the zero vector")]
     ZeroAxis {
@@ -210,14 +221,15 @@ pub enum ModelError {
         /// The link.
         link: String,
     },
-    /// A constant offset (tool, camera extrinsic) holds NaN or infinity.
-    #[error("the {what} offset holds a NaN or infinite value")]
-    NonFiniteOffset {
+    /// A constant offset (tool, camera extrinsic) holds NaN or infinity, or a translation above
+    /// [`MAX_COORDINATE`](crate::MAX_COORDINATE) m.
+    #[error("the {what} offset holds a NaN, infinite or out-of-range value")]
+    InvalidOffset {
         /// Which offset.
         what: &'static str,
     },
-    /// Camera intrinsics out of range (focal lengths must be positive and finite, the
-    /// principal point finite).
+    /// Camera intrinsics out of range: focal lengths must be positive, all four finite and at
+    /// most [`MAX_COORDINATE`](crate::MAX_COORDINATE) in magnitude.
     #[error("camera intrinsic {field} = {value} is invalid")]
     InvalidIntrinsics {
         /// `"fx"`, `"fy"`, `"cx"` or `"cy"`.
@@ -248,6 +260,13 @@ pub enum KinError {
         what: &'static str,
         /// The first offending index.
         index: usize,
+    },
+    /// A coordinate beyond [`MAX_COORDINATE`](crate::MAX_COORDINATE) m (a huge prismatic joint
+    /// value or world point), where the kinematics would overflow.
+    #[error("{what} exceeds the largest supported coordinate")]
+    OutOfRange {
+        /// `"joint frame position"` or `"world point"`.
+        what: &'static str,
     },
     /// A frame or camera was used with a cache of a different chain.
     #[error("the {what} belongs to another chain than the kinematics cache")]

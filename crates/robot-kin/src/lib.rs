@@ -81,7 +81,7 @@ mod urdf;
 
 pub use cache::KinematicsCache;
 pub use camera::{interaction_matrix, Camera, Intrinsics, Projection, MIN_DEPTH};
-pub use chain::SerialChain;
+pub use chain::{SerialChain, MAX_COORDINATE};
 pub use error::{ChainEnd, JointField, KinError, LinkRef, ModelError};
 pub use frame::Frame;
 pub use spec::JointKind;

@@ -12,6 +12,7 @@ use crate::error::{JointField, ModelError};
 use crate::geometry::origin;
 use crate::spec::{JointKind, JointMotion, JointSpec};
 use crate::tree;
+use crate::MAX_COORDINATE;
 
 /// How far from 1 the norm of a URDF joint axis may be. Axes within it are normalised (files
 /// often round to four digits); axes outside it are rejected as [`ModelError::NonUnitAxis`].
@@ -143,6 +144,13 @@ fn motion(joint: &urdf_rs::Joint) -> Result<Option<JointMotion>, ModelError> {
 
 fn validate_joint(joint: &urdf_rs::Joint) -> Result<(), ModelError> {
     finite(joint, JointField::OriginXyz, &*joint.origin.xyz)?;
+    if let Some(&value) = joint.origin.xyz.iter().find(|v| v.abs() > MAX_COORDINATE) {
+        return Err(ModelError::OutOfRange {
+            joint: joint.name.clone(),
+            field: JointField::OriginXyz,
+            value,
+        });
+    }
     finite(joint, JointField::OriginRpy, &*joint.origin.rpy)?;
     motion(joint).map(drop)
 }
