@@ -1,0 +1,161 @@
+//! Piecewise ramps over time, precomputed at build time and evaluated without allocating.
+//!
+//! Segment `k` covers `[starts[k], starts[k + 1])` (the first starts at `-inf`, the last never
+//! ends) and holds `value(t) = base_k + slope_k * sigma_k((t - t0_k) / dur_k)` for a vector of
+//! `width` entries. A lookup is a binary search on `starts`.
+
+use crate::profile::Profile;
+
+/// How segment `k` maps time to the fraction `sigma` in `[0, 1]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Ramp {
+    t0: f64,
+    /// `1 / duration`, or 0 for a constant segment (then `sigma = 0` and `slope = 0`).
+    inv_dur: f64,
+    profile: Profile,
+}
+
+/// A sequence of segments of vectors of a fixed width.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Timeline {
+    width: usize,
+    starts: Vec<f64>,
+    ramps: Vec<Ramp>,
+    base: Vec<f64>,
+    slope: Vec<f64>,
+}
+
+impl Timeline {
+    /// A timeline holding `initial` for all time.
+    pub(crate) fn constant(initial: &[f64]) -> Self {
+        let width = initial.len();
+        Self {
+            width,
+            starts: vec![f64::NEG_INFINITY],
+            ramps: vec![Ramp {
+                t0: 0.0,
+                inv_dur: 0.0,
+                profile: Profile::Linear,
+            }],
+            base: initial.to_vec(),
+            slope: vec![0.0; width],
+        }
+    }
+
+    /// From `start` on: the ramp from `from` to `to` over `[start, start + duration]` with `profile`.
+    /// `duration = 0` holds `to`. A segment starting where the last one starts replaces it.
+    pub(crate) fn push_ramp(
+        &mut self,
+        start: f64,
+        duration: f64,
+        profile: Profile,
+        from: &[f64],
+        to: &[f64],
+    ) {
+        if duration > 0.0 {
+            let slope: Vec<f64> = to.iter().zip(from).map(|(b, a)| b - a).collect();
+            self.push(
+                start,
+                Ramp {
+                    t0: start,
+                    inv_dur: 1.0 / duration,
+                    profile,
+                },
+                from,
+                &slope,
+            );
+        } else {
+            self.push_hold(start, to);
+        }
+    }
+
+    /// From `start` on: the constant `value`.
+    pub(crate) fn push_hold(&mut self, start: f64, value: &[f64]) {
+        let zeros = vec![0.0; self.width];
+        self.push(
+            start,
+            Ramp {
+                t0: start,
+                inv_dur: 0.0,
+                profile: Profile::Linear,
+            },
+            value,
+            &zeros,
+        );
+    }
+
+    fn push(&mut self, start: f64, ramp: Ramp, base: &[f64], slope: &[f64]) {
+        debug_assert_eq!(base.len(), self.width);
+        let last = self.starts.len() - 1;
+        debug_assert!(
+            start >= self.starts[last],
+            "segments must be pushed in time order"
+        );
+        if start == self.starts[last] {
+            self.ramps[last] = ramp;
+            self.base[last * self.width..].copy_from_slice(base);
+            self.slope[last * self.width..].copy_from_slice(slope);
+        } else {
+            self.starts.push(start);
+            self.ramps.push(ramp);
+            self.base.extend_from_slice(base);
+            self.slope.extend_from_slice(slope);
+        }
+    }
+
+    /// The segment in force at `t` as `(sigma, base, slope)`; NaN `t` reads as `-inf`.
+    #[inline]
+    pub(crate) fn at(&self, t: f64) -> (f64, &[f64], &[f64]) {
+        let k = self.starts.partition_point(|&s| s <= t).saturating_sub(1);
+        let ramp = self.ramps[k];
+        let sigma = ramp.profile.eval((t - ramp.t0) * ramp.inv_dur);
+        let range = k * self.width..(k + 1) * self.width;
+        (sigma, &self.base[range.clone()], &self.slope[range])
+    }
+
+    /// Writes the value at `t` into `out` (length `width`).
+    #[inline]
+    pub(crate) fn eval(&self, t: f64, out: &mut [f64]) {
+        let (sigma, base, slope) = self.at(t);
+        for ((o, b), s) in out.iter_mut().zip(base).zip(slope) {
+            *o = b + s * sigma;
+        }
+    }
+
+    /// The value at `t` as a new vector (build time only).
+    pub(crate) fn value(&self, t: f64) -> Vec<f64> {
+        let mut out = vec![0.0; self.width];
+        self.eval(t, &mut out);
+        out
+    }
+
+    /// Segment start times after the initial `-inf`.
+    pub(crate) fn breakpoints(&self) -> &[f64] {
+        &self.starts[1..]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramps_holds_and_replacement() {
+        let mut line = Timeline::constant(&[0.0]);
+        line.push_ramp(1.0, 2.0, Profile::Linear, &[0.0], &[4.0]);
+        line.push_hold(3.0, &[4.0]);
+        line.push_ramp(5.0, 0.0, Profile::Linear, &[4.0], &[7.0]);
+        let v = |line: &Timeline, t: f64| line.value(t)[0];
+        assert_eq!(v(&line, f64::NAN), 0.0);
+        assert_eq!(v(&line, 0.5), 0.0);
+        assert_eq!(v(&line, 1.0), 0.0);
+        assert_eq!(v(&line, 2.0), 2.0);
+        assert_eq!(v(&line, 3.0), 4.0);
+        assert_eq!(v(&line, 5.0), 7.0);
+        assert_eq!(v(&line, f64::INFINITY), 7.0);
+        assert_eq!(line.breakpoints(), &[1.0, 3.0, 5.0]);
+        line.push_hold(5.0, &[9.0]);
+        assert_eq!(v(&line, 6.0), 9.0);
+        assert_eq!(line.breakpoints().len(), 3);
+    }
+}
