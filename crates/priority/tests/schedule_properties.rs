@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::qp::qp_judge;
 use common::{pairwise_judge, random_schedule};
 use priority::{Prioritization, Schedule, TransitionMethod};
 use proptest::prelude::*;
@@ -50,7 +51,8 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 128, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_0005), ..ProptestConfig::default() })]
 
     /// Rotate: well-formed (independent Bellman-Ford judge, tolerance 1e-9 per row) at a 5 ms grid
-    /// and at every breakpoint +- 1e-9 s; rho in [0, 1]; no NaN.
+    /// and at every breakpoint +- 1e-9 s, and by the active-set QP judge at every breakpoint +- 1e-9 s;
+    /// rho in [0, 1]; no NaN.
     #[test]
     fn rotate_is_well_formed_everywhere(seed in any::<u64>(), n in 2_usize..=5, n_events in 1_usize..=6) {
         let r = random_schedule(seed, n, n_events, TransitionMethod::Rotate);
@@ -61,6 +63,12 @@ proptest! {
             prop_assert!(pairwise_judge(&k, s.n_rows(), n, 1e-9), "ill-formed K at t = {t}: {k:?}\nspec: {:?}", r.spec);
             let rho = rho_of(&s, t);
             prop_assert!(rho.iter().all(|v| (0.0..=1.0).contains(v)), "rho {rho:?} at {t}");
+        }
+        // The active-set QP judge at every breakpoint +- 1e-9 s as well.
+        for &b in s.breakpoints() {
+            for t in [b - 1e-9, b + 1e-9] {
+                prop_assert!(qp_judge(&k_of(&s, t), s.n_rows(), n), "QP judge: ill-formed K at t = {t}");
+            }
         }
     }
 

@@ -2,6 +2,8 @@
 //! of random valid schedules (with the generator's own record of the resulting stacks).
 #![allow(dead_code)] // each test binary uses a different subset
 
+pub mod qp;
+
 use priority::{Event, InsertionForm, Profile, ScheduleSpec, Slot, TaskSet, TransitionMethod};
 use test_kit::SplitMix64;
 
