@@ -1,0 +1,53 @@
+//! `cbf`: the command-line program of cbf-stack (CLI.md). Exit status 0 on success, 2 on bad input
+//! (one line on stderr naming the file, the field and what is wrong), 1 when an output cannot be
+//! written or a run fails part-way; nothing is left half-written.
+#![allow(clippy::print_stdout)] // a command-line program prints its results
+
+mod bench;
+mod fail;
+mod kin;
+mod qp;
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Multi-task robot control with control barrier functions and time-varying priorities
+/// (Notomista et al., ICRA 2020).
+#[derive(Debug, Parser)]
+#[command(name = "cbf", version, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a closed-loop scenario and write trace.csv, summary.json, fig3.png and fig3.svg.
+    Run(run::RunArgs),
+    /// Work with single QPs.
+    Qp {
+        #[command(subcommand)]
+        command: qp::QpCommand,
+    },
+    /// Forward kinematics and geometric Jacobian of a URDF chain.
+    Kin(kin::KinArgs),
+    /// Time the control step of the default scenario on this machine.
+    Bench(bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run::run(&args),
+        Command::Qp {
+            command: qp::QpCommand::Solve(args),
+        } => qp::solve(&args),
+        Command::Kin(args) => kin::kin(&args),
+        Command::Bench(args) => bench::bench(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => failure.report(),
+    }
+}

@@ -1,0 +1,330 @@
+//! From a checked [`Scenario`] to a running controller: the kinematic chain, the tasks, the
+//! schedule `K(t), rho(t)` and the QP backend. What needs the robot (the length of `q0`, a camera
+//! that sees its point from the front at `q0`) is checked here, with errors naming the field.
+
+use crate::scenario::{
+    EventAction, InsertionSpec, Problem, ProfileSpec, RobotSource, Scenario, ScenarioError,
+    SwitchSpec, Target, TaskParams,
+};
+use crate::simulate::RunOptions;
+use cbf_core::robot::{joint_limits, FramePosition, PointFeature, RobotSystem};
+use cbf_core::{Barrier, CbfTask, ClassK, Controller, ControllerBuilder, Tracking};
+use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3};
+use priority::{
+    Event, InsertionForm, Profile, Schedule, ScheduleSpec, Slot, TaskSet, TransitionMethod,
+};
+use qp_backends::{AnySettings, AnySolver, Backend};
+use robot_kin::{Camera, KinematicsCache, SerialChain};
+
+/// The controller type every scenario runs.
+pub type ScenarioController = Controller<RobotSystem, AnySolver, Schedule>;
+
+/// A scenario made ready to run.
+pub struct Built {
+    /// The controller, tasks in scenario order.
+    pub controller: ScenarioController,
+    /// The backend's name.
+    pub backend: &'static str,
+    /// The transition method word.
+    pub switch: &'static str,
+    /// The insertion form word.
+    pub insertion: &'static str,
+    /// The robot is the built-in Panda.
+    pub panda: bool,
+}
+
+impl std::fmt::Debug for Built {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Built")
+            .field("backend", &self.backend)
+            .field("switch", &self.switch)
+            .finish_non_exhaustive()
+    }
+}
+
+impl cbf_core::Target for Target {
+    fn dim(&self) -> usize {
+        Target::dim(self)
+    }
+    fn at(&self, t: f64, position: &mut [f64], velocity: &mut [f64]) {
+        self.value_at(t, position);
+        self.rate_at(t, velocity);
+    }
+}
+
+/// Builds the controller of `scenario` with the overrides of `options`.
+///
+/// # Errors
+/// A [`ScenarioError`] naming the field: an unreadable or invalid URDF, a `q0` or target of the
+/// wrong length, a point behind the camera at `q0`, an unknown backend.
+pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, ScenarioError> {
+    let chain = chain(scenario)?;
+    let n = chain.dof();
+    if scenario.q0.len() != n {
+        return Err(scenario.error(
+            "robot.q0",
+            Problem::Length {
+                expected: n,
+                got: scenario.q0.len(),
+            },
+        ));
+    }
+    let backend_name = options
+        .backend
+        .as_deref()
+        .or(scenario.backend.as_deref())
+        .unwrap_or(Backend::DEFAULT.name());
+    let field = if options.backend.is_some() {
+        "--backend"
+    } else {
+        "backend"
+    };
+    let backend = Backend::from_name(backend_name).map_err(|_| {
+        scenario.error(
+            field,
+            Problem::UnknownBackend {
+                name: backend_name.to_owned(),
+                available: qp_backends::available_backends().join(", "),
+            },
+        )
+    })?;
+    let switch = options.switch.unwrap_or(scenario.switch);
+    let insertion = options.insertion.unwrap_or(scenario.insertion);
+
+    let mut cache = KinematicsCache::new(&chain);
+    chain.forward(&scenario.q0, &mut cache).map_err(|e| {
+        scenario.error(
+            "robot.q0",
+            Problem::Robot {
+                reason: e.to_string(),
+            },
+        )
+    })?;
+    let system = RobotSystem::new(chain.clone());
+    let mut builder = ControllerBuilder::new(system).slack_weight(scenario.l);
+    for (i, task) in scenario.tasks.iter().enumerate() {
+        let field = |f: &str| format!("tasks[{i}].{f}");
+        let bad = |f: &str, e: &dyn std::fmt::Display| {
+            scenario.error(
+                field(f),
+                Problem::Controller {
+                    reason: e.to_string(),
+                },
+            )
+        };
+        let gamma = ClassK::linear(task.alpha).map_err(|e| bad("alpha", &e))?;
+        let tool = |offset: &[f64; 3]| {
+            IsometryMatrix3::from_parts(
+                Translation3::new(offset[0], offset[1], offset[2]),
+                Rotation3::identity(),
+            )
+        };
+        builder = match &task.kind {
+            TaskParams::JointLimits => {
+                let limits = joint_limits(&chain, task.gain, gamma).map_err(|e| bad("gain", &e))?;
+                builder.task(&task.name, limits)
+            }
+            TaskParams::JointPosture { target } => {
+                if target.dim() != n {
+                    return Err(scenario.error(
+                        field("target"),
+                        Problem::Length {
+                            expected: n,
+                            got: target.dim(),
+                        },
+                    ));
+                }
+                let barrier =
+                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", &e))?;
+                let output = cbf_core::StateSelection::new((0..n).collect::<Vec<_>>());
+                builder.task(&task.name, criticality(task.safety, output, barrier, gamma))
+            }
+            TaskParams::EePosition { target, offset } => {
+                let frame = chain.tip_frame().offset_by(tool(offset));
+                let barrier =
+                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", &e))?;
+                builder.task(
+                    &task.name,
+                    criticality(task.safety, FramePosition::new(frame), barrier, gamma),
+                )
+            }
+            TaskParams::KeepSet {
+                center,
+                radius,
+                offset,
+            } => {
+                let frame = chain.tip_frame().offset_by(tool(offset));
+                let barrier = cbf_core::BallSet::new(center.to_vec(), *radius, task.gain)
+                    .map_err(|e| bad("radius", &e))?;
+                builder.task(
+                    &task.name,
+                    criticality(task.safety, FramePosition::new(frame), barrier, gamma),
+                )
+            }
+            TaskParams::VisualPoint {
+                camera_xyz,
+                camera_rpy,
+                point,
+                target,
+            } => {
+                let mount = IsometryMatrix3::from_parts(
+                    Translation3::new(camera_xyz[0], camera_xyz[1], camera_xyz[2]),
+                    Rotation3::from_euler_angles(camera_rpy[0], camera_rpy[1], camera_rpy[2]),
+                );
+                let camera = Camera::new(chain.tip_frame().offset_by(mount));
+                let world = Point3::new(point[0], point[1], point[2]);
+                camera.project(&cache, &world).map_err(|e| match e {
+                    robot_kin::KinError::PointNotInFront { depth } => {
+                        scenario.error(field("point"), Problem::BehindCamera { depth })
+                    }
+                    other => scenario.error(
+                        field("point"),
+                        Problem::Robot {
+                            reason: other.to_string(),
+                        },
+                    ),
+                })?;
+                let barrier =
+                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", &e))?;
+                let feature = PointFeature::new(camera, *point).map_err(|e| bad("point", &e))?;
+                builder.task(
+                    &task.name,
+                    criticality(task.safety, feature, barrier, gamma),
+                )
+            }
+        };
+    }
+    let schedule = schedule(scenario, switch, insertion)?;
+    let settings = AnySettings::for_backend(backend);
+    let mut controller = builder
+        .build::<AnySolver, _>(schedule, settings)
+        .map_err(|e| {
+            scenario.error(
+                "tasks",
+                Problem::Controller {
+                    reason: e.to_string(),
+                },
+            )
+        })?;
+    controller.enable_warm_start();
+    Ok(Built {
+        controller,
+        backend: backend.name(),
+        switch: switch_word(switch),
+        insertion: insertion_word(insertion),
+        panda: scenario.robot == RobotSource::Panda,
+    })
+}
+
+fn criticality<O, B: Barrier>(safety: bool, output: O, barrier: B, gamma: ClassK) -> CbfTask<O, B> {
+    if safety {
+        CbfTask::safety(output, barrier, gamma)
+    } else {
+        CbfTask::soft(output, barrier, gamma)
+    }
+}
+
+fn chain(scenario: &Scenario) -> Result<SerialChain, ScenarioError> {
+    match &scenario.robot {
+        RobotSource::Panda => Ok(SerialChain::panda()),
+        RobotSource::Urdf { path, base, tip } => {
+            if let Err(e) = std::fs::metadata(path) {
+                return Err(scenario.error(
+                    "robot.urdf",
+                    Problem::Unreadable {
+                        path: path.display().to_string(),
+                        reason: e.to_string(),
+                    },
+                ));
+            }
+            SerialChain::from_urdf_file(path, base, tip).map_err(|e| {
+                scenario.error(
+                    "robot.urdf",
+                    Problem::Robot {
+                        reason: e.to_string(),
+                    },
+                )
+            })
+        }
+    }
+}
+
+/// The schedule: soft tasks in scenario order are the columns of `K`; the stack starts empty and
+/// the events insert, remove and swap.
+fn schedule(
+    scenario: &Scenario,
+    switch: SwitchSpec,
+    insertion: InsertionSpec,
+) -> Result<Schedule, ScenarioError> {
+    let soft: Vec<&str> = scenario
+        .tasks
+        .iter()
+        .filter(|t| !t.safety)
+        .map(|t| t.name.as_str())
+        .collect();
+    let bad = |e: priority::PriorityError| {
+        scenario.error(
+            "events",
+            Problem::Controller {
+                reason: e.to_string(),
+            },
+        )
+    };
+    let tasks = TaskSet::new(soft.iter().copied()).map_err(bad)?;
+    let name = |i: usize| scenario.tasks[i].name.clone();
+    let events = scenario
+        .events
+        .iter()
+        .map(|e| {
+            let profile = match e.profile {
+                ProfileSpec::Linear => Profile::Linear,
+                ProfileSpec::Smoothstep => Profile::Smoothstep,
+                ProfileSpec::Quintic => Profile::Quintic,
+            };
+            match e.action {
+                EventAction::Insert { task, level } => Event::insert(
+                    e.t,
+                    e.tau,
+                    profile,
+                    name(task),
+                    level.map_or(Slot::Bottom, Slot::Join),
+                ),
+                EventAction::Remove { task } => Event::remove(e.t, e.tau, profile, name(task)),
+                EventAction::Swap { a, b } => Event::swap(e.t, e.tau, profile, name(a), name(b)),
+            }
+        })
+        .collect();
+    let spec = ScheduleSpec {
+        tasks,
+        initial: Vec::new(),
+        events,
+        kappa: scenario.kappa,
+        method: match switch {
+            SwitchSpec::Jump => TransitionMethod::Jump,
+            SwitchSpec::Linear => TransitionMethod::Linear,
+            SwitchSpec::Rotate => TransitionMethod::Rotate,
+        },
+        insertion_form: match insertion {
+            InsertionSpec::Paper => InsertionForm::Paper,
+            InsertionSpec::Inert => InsertionForm::Inert,
+        },
+    };
+    Schedule::new(&spec).map_err(bad)
+}
+
+/// The CLI's word for a transition method.
+pub fn switch_word(switch: SwitchSpec) -> &'static str {
+    match switch {
+        SwitchSpec::Jump => "jump",
+        SwitchSpec::Linear => "linear",
+        SwitchSpec::Rotate => "rotate",
+    }
+}
+
+/// The CLI's word for an insertion form.
+pub fn insertion_word(insertion: InsertionSpec) -> &'static str {
+    match insertion {
+        InsertionSpec::Paper => "paper",
+        InsertionSpec::Inert => "inert",
+    }
+}

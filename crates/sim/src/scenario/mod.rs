@@ -1,0 +1,229 @@
+//! Scenarios: what to simulate, read from TOML ([`schema`]) and checked ([`Scenario::from_toml`]).
+//!
+//! A checked [`Scenario`] holds only values that make sense on their own (positive gains, events
+//! in time order that refer to existing soft tasks, a schedule where nothing is removed before it
+//! is inserted). What needs the robot model (the length of `q0`, a camera that sees its point from
+//! the front) is checked when the run is built, with the same kind of error.
+
+mod embedded;
+mod error;
+mod locate;
+pub mod schema;
+mod target;
+mod validate;
+
+pub use embedded::{default_scenario, embedded, EmbeddedScenario, DEFAULT_SCENARIO, EMBEDDED};
+pub use error::{Problem, ScenarioError};
+pub use locate::{locate, Location};
+pub use schema::{EventKind, InsertionSpec, IntegratorSpec, ProfileSpec, SwitchSpec, TaskKind};
+pub use target::Target;
+
+use std::path::PathBuf;
+
+/// Most steps a run may have (a memory guard: the trace keeps every step).
+pub const MAX_STEPS: usize = 20_000_000;
+
+/// A checked scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name used in the summary.
+    pub name: String,
+    /// Where it came from, as error messages spell it (a path, or `embedded:NAME`).
+    pub origin: String,
+    /// Directory that relative paths (a URDF) are resolved against.
+    pub base_dir: PathBuf,
+    /// Control period, s.
+    pub dt: f64,
+    /// Length of the run, s.
+    pub duration: f64,
+    /// Number of control steps, `round(duration / dt) + 1` (t = 0 and t = duration included).
+    pub steps: usize,
+    /// Integration scheme.
+    pub integrator: IntegratorSpec,
+    /// Backend named in the file, if any.
+    pub backend: Option<String>,
+    /// Slack weight `l`.
+    pub l: f64,
+    /// Priority ratio `kappa`.
+    pub kappa: f64,
+    /// Transition method of priority changes.
+    pub switch: SwitchSpec,
+    /// Insertion form.
+    pub insertion: InsertionSpec,
+    /// The robot model.
+    pub robot: RobotSource,
+    /// Start configuration (rad / m).
+    pub q0: Vec<f64>,
+    /// The tasks, in file order.
+    pub tasks: Vec<TaskDef>,
+    /// The schedule, in time order.
+    pub events: Vec<Event>,
+}
+
+/// Where the kinematic chain comes from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RobotSource {
+    /// The built-in Franka Emika Panda (MATH.md section 9), base `panda_link0`, tip the flange.
+    Panda,
+    /// A URDF chain.
+    Urdf {
+        /// The file, resolved against the scenario's directory.
+        path: PathBuf,
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+    },
+}
+
+/// A checked task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskDef {
+    /// Unique name.
+    pub name: String,
+    /// `gamma_T > 0`.
+    pub gain: f64,
+    /// Class-K slope `alpha > 0`, 1/s.
+    pub alpha: f64,
+    /// Safety-critical (no slack, always active).
+    pub safety: bool,
+    /// What the task controls.
+    pub kind: TaskParams,
+}
+
+/// Kind-specific parameters of a task.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TaskParams {
+    /// Joint limits of the chain.
+    JointLimits,
+    /// Joint posture `q_d(t)`.
+    JointPosture {
+        /// Desired configuration, rad.
+        target: Target,
+    },
+    /// Tip position `p_d(t)` in the base frame.
+    EePosition {
+        /// Desired position, m.
+        target: Target,
+        /// Controlled point in the tip frame, m.
+        offset: [f64; 3],
+    },
+    /// A world point seen by a camera on the tip, driven to an image point.
+    VisualPoint {
+        /// Camera origin in the tip frame, m.
+        camera_xyz: [f64; 3],
+        /// Camera orientation in the tip frame, roll-pitch-yaw, rad.
+        camera_rpy: [f64; 3],
+        /// The observed point, m, base frame.
+        point: [f64; 3],
+        /// Desired normalised image coordinates.
+        target: Target,
+    },
+    /// Keep the controlled point inside a ball.
+    KeepSet {
+        /// Centre, m, base frame.
+        center: [f64; 3],
+        /// Radius, m.
+        radius: f64,
+        /// Controlled point in the tip frame, m.
+        offset: [f64; 3],
+    },
+}
+
+/// A checked schedule event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Start, s.
+    pub t: f64,
+    /// Transition length, s.
+    pub tau: f64,
+    /// Transition profile.
+    pub profile: ProfileSpec,
+    /// What happens, with task indices into [`Scenario::tasks`].
+    pub action: EventAction,
+}
+
+/// What an event does.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum EventAction {
+    /// Insert a soft task at `level` (`None`: a new lowest level).
+    Insert {
+        /// Task index.
+        task: usize,
+        /// Level to join, 0 = highest soft level.
+        level: Option<usize>,
+    },
+    /// Remove a soft task.
+    Remove {
+        /// Task index.
+        task: usize,
+    },
+    /// Exchange the levels of two soft tasks.
+    Swap {
+        /// First task index.
+        a: usize,
+        /// Second task index.
+        b: usize,
+    },
+}
+
+impl EventAction {
+    /// The kind word (`insert`, `remove`, `swap`).
+    pub fn kind(&self) -> EventKind {
+        match self {
+            EventAction::Insert { .. } => EventKind::Insert,
+            EventAction::Remove { .. } => EventKind::Remove,
+            EventAction::Swap { .. } => EventKind::Swap,
+        }
+    }
+}
+
+impl Scenario {
+    /// Parses and checks a scenario. `origin` names the file in error messages; relative paths in
+    /// it resolve against `base_dir`; `default_name` is used when the file has no `name`.
+    ///
+    /// # Errors
+    /// A [`ScenarioError`] naming the file, the field and the problem.
+    pub fn from_toml(
+        text: &str,
+        origin: &str,
+        base_dir: PathBuf,
+        default_name: &str,
+    ) -> Result<Self, ScenarioError> {
+        validate::parse(text, origin, base_dir, default_name)
+    }
+
+    /// Reads and checks the scenario file at `path`.
+    ///
+    /// # Errors
+    /// An unreadable file, or any problem of [`Scenario::from_toml`].
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            ScenarioError::new(
+                &origin,
+                "",
+                Problem::Unreadable {
+                    path: origin.clone(),
+                    reason: e.to_string(),
+                },
+            )
+        })?;
+        let base_dir = path.parent().map(PathBuf::from).unwrap_or_default();
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("scenario");
+        Self::from_toml(&text, &origin, base_dir, stem)
+    }
+
+    /// Index of the task named `name`.
+    pub fn task_index(&self, name: &str) -> Option<usize> {
+        self.tasks.iter().position(|t| t.name == name)
+    }
+
+    /// An error about `field` of this scenario's file.
+    pub fn error(&self, field: impl Into<String>, problem: Problem) -> ScenarioError {
+        ScenarioError::new(&self.origin, field, problem)
+    }
+}

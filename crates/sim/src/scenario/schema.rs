@@ -1,0 +1,264 @@
+//! The scenario file as written by the user: plain serde structs, unknown keys rejected.
+//!
+//! These types mirror the TOML one to one; [`super::validate`] turns them into a checked
+//! [`super::Scenario`]. Every field is documented with its unit.
+
+use serde::Deserialize;
+
+/// The whole scenario file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Scenario name (used in the summary); defaults to the file stem.
+    pub name: Option<String>,
+    /// Free text for humans.
+    pub description: Option<String>,
+    /// Control period, s.
+    pub dt: f64,
+    /// Length of the run, s (the run has `round(duration / dt) + 1` steps, both ends included).
+    pub duration: f64,
+    /// How the configuration is integrated over one period.
+    #[serde(default)]
+    pub integrator: IntegratorSpec,
+    /// QP backend name (`active-set`, `clarabel`); the CLI's `--backend` overrides it.
+    pub backend: Option<String>,
+    /// Weight `l > 0` of the slacks in the cost `|u|^2 + l |delta|^2` (paper eq. 10).
+    pub l: f64,
+    /// Priority ratio `kappa > 1` of the rows `delta_i - delta_j / kappa <= 0` (paper eq. 12).
+    pub kappa: f64,
+    /// How every priority change moves `K(t)`; the CLI's `--switch` overrides it.
+    #[serde(default)]
+    pub switch: SwitchSpec,
+    /// How an inserted task's row uses its gain `rho(t)` (MATH.md section 6).
+    #[serde(default)]
+    pub insertion: InsertionSpec,
+    /// The robot and its start configuration.
+    pub robot: RobotSpec,
+    /// The tasks, in the order their columns appear in the trace.
+    pub tasks: Vec<TaskSpec>,
+    /// The schedule: insertions, removals and swaps of soft tasks, in time order.
+    #[serde(default)]
+    pub events: Vec<EventSpec>,
+}
+
+/// Integration scheme of `q' = u` over one control period (`u` held constant).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorSpec {
+    /// `q += dt * u` (exact for the velocity-resolved arm with `u` held over the period).
+    #[default]
+    Euler,
+    /// Classic fourth-order Runge-Kutta on `q' = u(q, t)`, re-solving the QP at the stages.
+    Rk4,
+}
+
+/// Transition method of priority changes (mirrors `priority::TransitionMethod`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SwitchSpec {
+    /// `K` jumps at the event time.
+    Jump,
+    /// Naive blend `(1 - s) K_before + s K_after`.
+    Linear,
+    /// Pairwise rows rotated through the non-binding quadrant.
+    #[default]
+    Rotate,
+}
+
+/// Insertion form of the rows (mirrors `priority::InsertionForm`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InsertionSpec {
+    /// The paper's `a . u + delta >= rho b`.
+    Paper,
+    /// `rho (a . u) + delta >= rho b`: inert before insertion.
+    #[default]
+    Inert,
+}
+
+/// The robot: the built-in Panda or a URDF chain.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// `"panda"` for the built-in Franka Emika Panda. Exclusive with `urdf`.
+    pub builtin: Option<String>,
+    /// Path of a URDF file, relative to the scenario file. Needs `base` and `tip`.
+    pub urdf: Option<String>,
+    /// Base link of the chain (URDF only).
+    pub base: Option<String>,
+    /// Tip link of the chain (URDF only).
+    pub tip: Option<String>,
+    /// Start configuration, rad (or m for prismatic joints), one per joint of the chain.
+    pub q0: Vec<f64>,
+}
+
+/// Which kind of task a `[[tasks]]` entry is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TaskKind {
+    /// `h_i = gain (q_i_max - q_i)(q_i - q_i_min)`, one row per joint, safety-critical.
+    JointLimits,
+    /// `h = -gain |q - q_d(t)|^2`, rad^2.
+    JointPosture,
+    /// `h = -gain |p - p_d(t)|^2` of the tip (plus optional `offset`), m^2.
+    EePosition,
+    /// `h = -gain |s - s_d|^2` of a world point seen by a camera on the tip, normalised image units.
+    VisualPoint,
+    /// `h = gain (radius^2 - |p - center|^2)` (inside a ball) of the tip, m^2; safety-critical by default.
+    KeepSet,
+}
+
+impl TaskKind {
+    /// The word used in scenario files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TaskKind::JointLimits => "joint_limits",
+            TaskKind::JointPosture => "joint_posture",
+            TaskKind::EePosition => "ee_position",
+            TaskKind::VisualPoint => "visual_point",
+            TaskKind::KeepSet => "keep_set",
+        }
+    }
+}
+
+/// One `[[tasks]]` entry. Fields that do not belong to its `kind` are rejected by validation.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// Unique name; the trace's `h_NAME` / `delta_NAME` columns use it.
+    pub name: String,
+    /// The task kind.
+    pub kind: TaskKind,
+    /// `gamma_T > 0`, the scale of `h` (paper Example 2).
+    pub gain: f64,
+    /// Class-K function `gamma(h) = alpha h`, 1/s (MATH.md section 2).
+    pub alpha: f64,
+    /// `true` makes the task safety-critical (no slack, always active). Default: joint limits and
+    /// keep-set tasks are safety-critical, the others soft.
+    pub safety: Option<bool>,
+    /// Desired output: joint posture (rad, n values), tip position (m, 3 values, base frame) or
+    /// image point (normalised, 2 values); constant or a trajectory.
+    pub target: Option<TargetSpec>,
+    /// Tip-frame offset of the controlled point (`ee_position`, `keep_set`), m.
+    pub offset: Option<[f64; 3]>,
+    /// Camera pose in the tip frame (`visual_point`).
+    pub camera: Option<CameraSpec>,
+    /// Observed world point, m, base frame (`visual_point`).
+    pub point: Option<[f64; 3]>,
+    /// Centre of the ball, m, base frame (`keep_set`).
+    pub center: Option<[f64; 3]>,
+    /// Radius of the ball, m (`keep_set`).
+    pub radius: Option<f64>,
+}
+
+/// A camera rigidly attached to the tip frame.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Camera origin in the tip frame, m.
+    pub xyz: [f64; 3],
+    /// Camera orientation in the tip frame as roll-pitch-yaw (URDF convention), rad.
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+/// A desired output: a constant list of numbers or a simple trajectory.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum TargetSpec {
+    /// A constant value.
+    Constant(Vec<f64>),
+    /// A function of time.
+    Trajectory(TrajectorySpec),
+}
+
+/// A simple trajectory of the desired output.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum TrajectorySpec {
+    /// From `from` at `t0` to `to` at `t1` along a smoothstep, constant outside.
+    Ramp {
+        /// Value up to `t0`.
+        from: Vec<f64>,
+        /// Value from `t1` on.
+        to: Vec<f64>,
+        /// Start of the motion, s.
+        t0: f64,
+        /// End of the motion, s.
+        t1: f64,
+    },
+    /// `center + amplitude * sin(2 pi frequency t + phase)`, componentwise.
+    Sine {
+        /// Mean value.
+        center: Vec<f64>,
+        /// Amplitude per component.
+        amplitude: Vec<f64>,
+        /// Frequency, Hz.
+        frequency: f64,
+        /// Phase, rad.
+        #[serde(default)]
+        phase: f64,
+    },
+}
+
+/// One `[[events]]` entry of the schedule.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EventSpec {
+    /// Start of the event, s.
+    pub t: f64,
+    /// What happens.
+    pub kind: EventKind,
+    /// The task inserted or removed (`insert`, `remove`).
+    pub task: Option<String>,
+    /// The two tasks exchanged (`swap`).
+    pub tasks: Option<[String; 2]>,
+    /// Priority level of an inserted task, 0 = highest soft level; default: a new lowest level.
+    pub level: Option<usize>,
+    /// Duration of the transition, s (0 = instantaneous).
+    #[serde(default = "default_tau")]
+    pub tau: f64,
+    /// Time profile of the transition.
+    #[serde(default)]
+    pub profile: ProfileSpec,
+}
+
+fn default_tau() -> f64 {
+    1.0
+}
+
+/// Kind of a schedule event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    /// A soft task enters the stack.
+    Insert,
+    /// A soft task leaves the stack.
+    Remove,
+    /// Two soft tasks exchange their priority levels.
+    Swap,
+}
+
+impl EventKind {
+    /// The word used in scenario files and in the summary.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::Insert => "insert",
+            EventKind::Remove => "remove",
+            EventKind::Swap => "swap",
+        }
+    }
+}
+
+/// Time profile `s(t)` of a transition, from 0 to 1 over `tau`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProfileSpec {
+    /// `s = t / tau` (Lipschitz).
+    Linear,
+    /// `s = 3 x^2 - 2 x^3` (C^1).
+    #[default]
+    Smoothstep,
+    /// `s = 10 x^3 - 15 x^4 + 6 x^5` (C^2).
+    Quintic,
+}

@@ -1,0 +1,393 @@
+//! The closed loop: at every control period the controller solves one QP for the command `u`,
+//! the trace records the step, and the configuration is integrated (`q' = u`, held over `dt`).
+//!
+//! Step `k` runs at `t_k = k dt`, `k = 0..steps`; the trace's row `k` holds `q(t_k)` and the
+//! command `u(t_k)` computed from it. The loop allocates nothing per step: the controller owns its
+//! buffers and the trace is reserved for every step up front.
+
+use crate::build::{build, Built};
+use crate::output::{OutputError, StagedDir};
+use crate::plot::{Figure, PlotError};
+use crate::scenario::{
+    EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError, SwitchSpec, TaskParams,
+};
+use crate::summary::{RunFacts, Summary};
+use crate::trace::{StepRecord, Trace, TraceFull};
+use qp_backends::QpRef;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Overrides of the scenario's own choices (the CLI's flags).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// QP backend name.
+    pub backend: Option<String>,
+    /// Transition method of every priority change.
+    pub switch: Option<SwitchSpec>,
+    /// Insertion form.
+    pub insertion: Option<InsertionSpec>,
+    /// Measure wall times (`false` writes 0 in the timing columns, for byte-identical traces).
+    pub timing: bool,
+}
+
+/// Watches a run (the CLI's progress bar and `--dump-qps`). Every method has a no-op default.
+pub trait Observer {
+    /// Whether [`Observer::qp`] should be called (reading the QP costs time).
+    fn wants_qps(&self) -> bool {
+        false
+    }
+    /// The QP of the step at `t` (s): its first `n_u` variables are `u`, the rest the slacks in
+    /// task order; `x` is the solution the backend returned.
+    ///
+    /// # Errors
+    /// The observer's own I/O errors (they stop the run).
+    fn qp(&mut self, t: f64, n_u: usize, qp: &QpRef<'_>, x: &[f64]) -> io::Result<()> {
+        let _ = (t, n_u, qp, x);
+        Ok(())
+    }
+    /// Step `step` is done.
+    fn progress(&mut self, step: usize) {
+        let _ = step;
+    }
+}
+
+/// An observer that does nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {}
+
+/// Why a run stopped.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// The scenario cannot be run (bad input).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A control step failed (for example the observed point went behind the camera).
+    #[error("{origin}: control step at t = {t} s failed: {source}")]
+    Step {
+        /// The scenario.
+        origin: String,
+        /// Time of the step, s.
+        t: f64,
+        /// The controller's error.
+        #[source]
+        source: cbf_core::StepError,
+    },
+    /// The observer failed (its I/O).
+    #[error("writing the QP dump at t = {t} s: {source}")]
+    Observer {
+        /// Time of the step, s.
+        t: f64,
+        /// The I/O error.
+        #[source]
+        source: io::Error,
+    },
+    /// The trace was sized too small (an internal error).
+    #[error(transparent)]
+    Trace(#[from] TraceFull),
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Every step.
+    pub trace: Trace,
+    /// The summary.
+    pub summary: Summary,
+    /// Unit of each task's `h`, for the plot legend.
+    pub h_units: Vec<&'static str>,
+    /// Which tasks have a slack.
+    pub soft: Vec<bool>,
+}
+
+/// Runs `scenario` to the end.
+///
+/// # Errors
+/// [`RunError::Scenario`] when it cannot be built (bad input); [`RunError::Step`] when a control
+/// step fails; [`RunError::Observer`] when the observer does.
+pub fn run_scenario(
+    scenario: &Scenario,
+    options: &RunOptions,
+    observer: &mut dyn Observer,
+) -> Result<RunOutput, RunError> {
+    let mut simulation = Simulation::new(scenario, options)?;
+    let wall = Instant::now();
+    while simulation.step(observer)? {}
+    let wall_time_s = if options.timing {
+        wall.elapsed().as_secs_f64()
+    } else {
+        0.0
+    };
+    Ok(simulation.finish(wall_time_s))
+}
+
+/// A run in progress: the controller, the state and the trace, advanced one control step at a
+/// time by [`Simulation::step`] (which allocates nothing).
+pub struct Simulation<'s> {
+    scenario: &'s Scenario,
+    built: Built,
+    timing: bool,
+    trace: Trace,
+    h: Vec<f64>,
+    delta: Vec<f64>,
+    q: Vec<f64>,
+    stage: Stages,
+    k: usize,
+    non_optimal_steps: usize,
+}
+
+impl std::fmt::Debug for Simulation<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("scenario", &self.scenario.name)
+            .field("step", &self.k)
+            .field("q", &self.q)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'s> Simulation<'s> {
+    /// Builds the controller and reserves the trace for every step.
+    ///
+    /// # Errors
+    /// [`RunError::Scenario`] when the scenario cannot be built.
+    pub fn new(scenario: &'s Scenario, options: &RunOptions) -> Result<Self, RunError> {
+        let built = build(scenario, options)?;
+        let n = scenario.q0.len();
+        let names: Vec<String> = scenario.tasks.iter().map(|t| t.name.clone()).collect();
+        let m = names.len();
+        Ok(Self {
+            scenario,
+            built,
+            timing: options.timing,
+            trace: Trace::new(n, names, scenario.steps),
+            h: vec![0.0; m],
+            delta: vec![0.0; m],
+            q: scenario.q0.clone(),
+            stage: Stages::new(n),
+            k: 0,
+            non_optimal_steps: 0,
+        })
+    }
+
+    /// The current configuration (rad / m).
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// The trace so far.
+    pub fn trace(&self) -> &Trace {
+        &self.trace
+    }
+
+    /// Runs the next control step: solve, record, integrate. Returns `false` (doing nothing) once
+    /// every step of the scenario has run.
+    ///
+    /// # Errors
+    /// [`RunError::Step`] when the controller fails; [`RunError::Observer`] when the observer does.
+    pub fn step(&mut self, observer: &mut dyn Observer) -> Result<bool, RunError> {
+        if self.k >= self.scenario.steps {
+            return Ok(false);
+        }
+        let scenario = self.scenario;
+        let dt = scenario.dt;
+        let t = self.k as f64 * dt;
+        let n = self.q.len();
+        let step_failed = |t: f64, source| RunError::Step {
+            origin: scenario.origin.clone(),
+            t,
+            source,
+        };
+        let controller = &mut self.built.controller;
+        let start = Instant::now();
+        let info = controller.step(&self.q, t).map_err(|e| step_failed(t, e))?;
+        let step_us = if self.timing {
+            start.elapsed().as_secs_f64() * 1e6
+        } else {
+            0.0
+        };
+        if !info.is_solved() {
+            self.non_optimal_steps += 1;
+        }
+        for (i, report) in controller.reports().enumerate() {
+            self.h[i] = report.h_min();
+            self.delta[i] = report.delta;
+        }
+        let solve_us = if self.timing {
+            info.solve_time.as_secs_f64() * 1e6
+        } else {
+            0.0
+        };
+        self.trace.record(&StepRecord {
+            t,
+            q: &self.q,
+            u: controller.u(),
+            h: &self.h,
+            delta: &self.delta,
+            iterations: info.iterations,
+            solve_us,
+            step_us,
+        })?;
+        if observer.wants_qps() {
+            let qp = controller.last_qp();
+            observer
+                .qp(t, n, &qp, &controller.last_solution().x)
+                .map_err(|source| RunError::Observer { t, source })?;
+        }
+        match scenario.integrator {
+            IntegratorSpec::Euler => {
+                for (qj, uj) in self.q.iter_mut().zip(controller.u()) {
+                    *qj += dt * uj;
+                }
+            }
+            IntegratorSpec::Rk4 => {
+                // q' = u(q, t) with the QP re-solved at the stages; row k keeps the stage-1 command.
+                let stage = &mut self.stage;
+                stage.k[0].copy_from_slice(controller.u());
+                for c in 1..4 {
+                    let s = if c == 3 { 1.0 } else { 0.5 };
+                    for j in 0..n {
+                        stage.x[j] = self.q[j] + s * dt * stage.k[c - 1][j];
+                    }
+                    controller
+                        .step(&stage.x, t + s * dt)
+                        .map_err(|e| step_failed(t + s * dt, e))?;
+                    stage.k[c].copy_from_slice(controller.u());
+                }
+                let k = &stage.k;
+                for (j, qj) in self.q.iter_mut().enumerate() {
+                    *qj += dt / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+                }
+            }
+        }
+        self.k += 1;
+        observer.progress(self.k);
+        Ok(true)
+    }
+
+    /// Ends the run: the trace and its summary (`wall_time_s` as measured by the caller).
+    pub fn finish(self, wall_time_s: f64) -> RunOutput {
+        let Built {
+            backend,
+            switch,
+            insertion,
+            panda,
+            ..
+        } = self.built;
+        let facts = RunFacts {
+            backend,
+            switch,
+            insertion,
+            wall_time_s,
+            non_optimal_steps: self.non_optimal_steps,
+            panda,
+        };
+        let summary = Summary::new(self.scenario, &self.trace, &facts);
+        let h_units = self
+            .scenario
+            .tasks
+            .iter()
+            .map(|t| h_unit(&t.kind))
+            .collect();
+        let soft = self.scenario.tasks.iter().map(|t| !t.safety).collect();
+        RunOutput {
+            trace: self.trace,
+            summary,
+            h_units,
+            soft,
+        }
+    }
+}
+
+/// Runge-Kutta stage buffers (allocated once).
+struct Stages {
+    x: Vec<f64>,
+    k: [Vec<f64>; 4],
+}
+
+impl Stages {
+    fn new(n: usize) -> Self {
+        Self {
+            x: vec![0.0; n],
+            k: std::array::from_fn(|_| vec![0.0; n]),
+        }
+    }
+}
+
+/// The unit of a task's `h`, for plot legends.
+fn h_unit(kind: &TaskParams) -> &'static str {
+    match kind {
+        TaskParams::JointLimits | TaskParams::JointPosture { .. } => "rad^2",
+        TaskParams::EePosition { .. } | TaskParams::KeepSet { .. } => "m^2",
+        TaskParams::VisualPoint { .. } => "image units^2",
+    }
+}
+
+/// What to write besides the trace and the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutputOptions {
+    /// Draw fig3.png and fig3.svg.
+    pub plot: bool,
+}
+
+/// An output that could not be produced.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WriteError {
+    /// A file or directory could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// Size of fig3.png in pixels (and of fig3.svg in user units).
+pub const FIGURE_SIZE: (u32, u32) = (1400, 1500);
+
+/// Writes `trace.csv`, `summary.json` and (with `plot`) `fig3.png` and `fig3.svg` into `dir`,
+/// atomically: a staging directory next to `dir` replaces it once every file is complete.
+///
+/// # Errors
+/// [`WriteError`] naming the file; `dir` is then left as it was.
+pub fn write_outputs(
+    dir: &Path,
+    scenario: &Scenario,
+    output: &RunOutput,
+    options: &OutputOptions,
+) -> Result<PathBuf, WriteError> {
+    let staged = StagedDir::new(dir)?;
+    staged.write("trace.csv", |w| output.trace.write_csv(w))?;
+    staged.write("summary.json", |w| {
+        serde_json::to_writer_pretty(&mut *w, &output.summary)?;
+        io::Write::write_all(w, b"\n")
+    })?;
+    if options.plot {
+        let events = scenario
+            .events
+            .iter()
+            .map(|e| {
+                let name = |i: usize| scenario.tasks[i].name.as_str();
+                let label = match e.action {
+                    EventAction::Insert { task, .. } => format!("insert {}", name(task)),
+                    EventAction::Remove { task } => format!("remove {}", name(task)),
+                    EventAction::Swap { a, b } => format!("swap {} / {}", name(a), name(b)),
+                };
+                (e.t, label)
+            })
+            .collect();
+        let s = &output.summary;
+        let title = format!(
+            "{}: switch = {}, insertion = {}, backend = {}",
+            s.scenario, s.switch, s.insertion, s.backend
+        );
+        let figure =
+            Figure::from_trace(&title, &output.trace, &output.h_units, &output.soft, events);
+        figure.write_png(&staged.file("fig3.png"), FIGURE_SIZE)?;
+        figure.write_svg(&staged.file("fig3.svg"), FIGURE_SIZE)?;
+    }
+    Ok(staged.commit()?)
+}

@@ -1,0 +1,224 @@
+//! `summary.json`: what a run did, in numbers a script can check (CLI.md).
+
+use crate::franka::{check_commands, Violation};
+use crate::scenario::{EventAction, Scenario};
+use crate::trace::Trace;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Percentiles of the whole control step's wall time, microseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepTime {
+    /// Median.
+    pub p50: f64,
+    /// 99th percentile (nearest rank).
+    pub p99: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+/// Extremes of one task over the run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TaskSummary {
+    /// Smallest `h`.
+    pub h_min: f64,
+    /// Largest `h`.
+    pub h_max: f64,
+    /// `h` at the last step.
+    pub h_final: f64,
+    /// Largest slack.
+    pub delta_max: f64,
+}
+
+/// One schedule event as the summary lists it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EventSummary {
+    /// Start, s.
+    pub t: f64,
+    /// `insert`, `remove` or `swap`.
+    pub kind: &'static str,
+    /// The task inserted or removed, or the first of a swap.
+    pub task: String,
+    /// Both tasks of a swap.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tasks: Option<[String; 2]>,
+    /// Transition length, s.
+    pub tau: f64,
+}
+
+/// The content of `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// QP backend used.
+    pub backend: String,
+    /// Priority transition method used (`jump`, `linear`, `rotate`).
+    pub switch: &'static str,
+    /// Insertion form used (`paper`, `inert`).
+    pub insertion: &'static str,
+    /// Control period, s.
+    pub dt: f64,
+    /// Control steps run.
+    pub steps: usize,
+    /// Wall time of the whole loop (without writing outputs), s.
+    pub wall_time_s: f64,
+    /// Wall time of one control step (kinematics + assembly + solve), microseconds.
+    pub step_time_us: StepTime,
+    /// Per task, by name.
+    pub tasks: BTreeMap<String, TaskSummary>,
+    /// The schedule.
+    pub events: Vec<EventSummary>,
+    /// Steps whose QP did not come back `optimal`.
+    pub non_optimal_steps: usize,
+    /// max |u| per joint, rad/s.
+    pub max_abs_qdot: Vec<f64>,
+    /// max |du/dt| per joint (finite differences of the commands), rad/s^2.
+    pub max_abs_qddot: Vec<f64>,
+    /// max |d2u/dt2| per joint, rad/s^3.
+    pub max_abs_qdddot: Vec<f64>,
+    /// Velocity, acceleration and jerk within the Panda's limits at every step (`null` for a robot
+    /// that is not the built-in Panda).
+    pub franka_limits_ok: Option<bool>,
+    /// The first broken limit, if any.
+    pub first_limit_violation: Option<Violation>,
+}
+
+/// What the simulation knows beyond the trace.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunFacts<'a> {
+    /// Backend name.
+    pub backend: &'a str,
+    /// Transition method word.
+    pub switch: &'static str,
+    /// Insertion form word.
+    pub insertion: &'static str,
+    /// Loop wall time, s.
+    pub wall_time_s: f64,
+    /// Steps whose QP was not optimal.
+    pub non_optimal_steps: usize,
+    /// The robot is the built-in Panda (its limits apply).
+    pub panda: bool,
+}
+
+impl Summary {
+    /// Summarises a recorded run.
+    pub fn new(scenario: &Scenario, trace: &Trace, facts: &RunFacts<'_>) -> Self {
+        let steps = trace.len();
+        let n = trace.n_joints();
+        let check = check_commands(
+            n,
+            scenario.dt,
+            steps,
+            |k| trace.t(k),
+            |k| trace.u(k),
+            facts.panda,
+        );
+        let mut tasks = BTreeMap::new();
+        for (m, name) in trace.task_names().iter().enumerate() {
+            let mut s = TaskSummary {
+                h_min: f64::INFINITY,
+                h_max: f64::NEG_INFINITY,
+                h_final: 0.0,
+                delta_max: 0.0,
+            };
+            for k in 0..steps {
+                let h = trace.h(k)[m];
+                s.h_min = s.h_min.min(h);
+                s.h_max = s.h_max.max(h);
+                s.delta_max = s.delta_max.max(trace.delta(k)[m]);
+            }
+            if steps > 0 {
+                s.h_final = trace.h(steps - 1)[m];
+            } else {
+                s.h_min = 0.0;
+                s.h_max = 0.0;
+            }
+            tasks.insert(name.clone(), s);
+        }
+        let name = |i: usize| scenario.tasks[i].name.clone();
+        let events = scenario
+            .events
+            .iter()
+            .map(|e| {
+                let (task, tasks) = match e.action {
+                    EventAction::Insert { task, .. } | EventAction::Remove { task } => {
+                        (name(task), None)
+                    }
+                    EventAction::Swap { a, b } => (name(a), Some([name(a), name(b)])),
+                };
+                EventSummary {
+                    t: e.t,
+                    kind: e.action.kind().as_str(),
+                    task,
+                    tasks,
+                    tau: e.tau,
+                }
+            })
+            .collect();
+        let mut times: Vec<f64> = (0..steps).map(|k| trace.step_us(k)).collect();
+        Summary {
+            scenario: scenario.name.clone(),
+            backend: facts.backend.to_owned(),
+            switch: facts.switch,
+            insertion: facts.insertion,
+            dt: scenario.dt,
+            steps,
+            wall_time_s: facts.wall_time_s,
+            step_time_us: percentiles(&mut times),
+            tasks,
+            events,
+            non_optimal_steps: facts.non_optimal_steps,
+            max_abs_qdot: check.max_abs_qdot,
+            max_abs_qddot: check.max_abs_qddot,
+            max_abs_qdddot: check.max_abs_qdddot,
+            franka_limits_ok: facts.panda.then_some(check.first_violation.is_none()),
+            first_limit_violation: check.first_violation,
+        }
+    }
+}
+
+/// Nearest-rank percentiles of `values` (sorted in place); zeros for an empty slice.
+pub fn percentiles(values: &mut [f64]) -> StepTime {
+    if values.is_empty() {
+        return StepTime {
+            p50: 0.0,
+            p99: 0.0,
+            max: 0.0,
+        };
+    }
+    values.sort_by(f64::total_cmp);
+    let rank =
+        |p: f64| values[((p * values.len() as f64).ceil() as usize).clamp(1, values.len()) - 1];
+    StepTime {
+        p50: rank(0.50),
+        p99: rank(0.99),
+        max: values[values.len() - 1],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank_percentiles_of_1_to_100() {
+        let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
+        assert_eq!(
+            percentiles(&mut v),
+            StepTime {
+                p50: 50.0,
+                p99: 99.0,
+                max: 100.0
+            }
+        );
+        assert_eq!(
+            percentiles(&mut [7.0]),
+            StepTime {
+                p50: 7.0,
+                p99: 7.0,
+                max: 7.0
+            }
+        );
+    }
+}

@@ -1,0 +1,165 @@
+//! Bad scenario files make `cbf run` exit with status 2 and one line on stderr that names the
+//! file, the field and the reason, and leave no output directory behind.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const DEFAULT: &str = include_str!("../scenarios/paper-fig3.toml");
+
+/// A fresh directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sim-bad-{name}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+/// Writes `text` as `dir/scenario.toml`, runs `cbf run` on it with `--out dir/out`, and checks
+/// the failure: exit status 2, one stderr line holding the file, `field` and `reason`, no `out`.
+fn assert_rejected(name: &str, text: &str, field: &str, reason: &str) {
+    let dir = scratch(name);
+    let file = dir.join("scenario.toml");
+    fs::write(&file, text).expect("write scenario");
+    let out = dir.join("out");
+    let result = Command::new(env!("CARGO_BIN_EXE_cbf"))
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--no-plot")
+        .output()
+        .expect("run cbf");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{name}: stderr: {stderr}");
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "{name}: one line expected, got: {stderr}"
+    );
+    for needle in [file.display().to_string().as_str(), field, reason] {
+        assert!(
+            stderr.contains(needle),
+            "{name}: '{needle}' missing from: {stderr}"
+        );
+    }
+    assert!(!out.exists(), "{name}: output directory left behind");
+    assert_eq!(
+        fs::read_dir(&dir).expect("dir").count(),
+        1,
+        "{name}: only the scenario file remains"
+    );
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+fn replaced(from: &str, to: &str) -> String {
+    assert!(
+        DEFAULT.contains(from),
+        "the default scenario holds '{from}'"
+    );
+    DEFAULT.replacen(from, to, 1)
+}
+
+#[test]
+fn unknown_key() {
+    assert_rejected(
+        "unknown-key",
+        &replaced("alpha = 5.0", "alpha = 5.0\ngian = 2.0"),
+        "tasks[0].gian",
+        "unknown field `gian`",
+    );
+}
+
+#[test]
+fn wrong_type() {
+    assert_rejected(
+        "wrong-type",
+        &replaced("dt = 0.001", "dt = \"fast\""),
+        "dt",
+        "invalid type",
+    );
+}
+
+#[test]
+fn negative_gain() {
+    let text = replaced(
+        "name = \"visual\"\nkind = \"visual_point\"\ngain = 1.0",
+        "name = \"visual\"\nkind = \"visual_point\"\ngain = -1.0",
+    );
+    assert_rejected(
+        "negative-gain",
+        &text,
+        "tasks[1].gain",
+        "must be a finite number > 0, got -1",
+    );
+}
+
+#[test]
+fn removal_before_insertion() {
+    let text = replaced(
+        "[[events]]\nt = 0.0",
+        "[[events]]\nt = 0.0\nkind = \"remove\"\ntask = \"position\"\n\n[[events]]\nt = 0.0",
+    );
+    assert_rejected(
+        "removal",
+        &text,
+        "events[0].task",
+        "'position' is not in the stack at t = 0 s",
+    );
+}
+
+#[test]
+fn duplicate_task_name() {
+    assert_rejected(
+        "duplicate",
+        &replaced("name = \"position\"", "name = \"visual\""),
+        "tasks[2].name",
+        "'visual' is used by tasks[1]",
+    );
+}
+
+#[test]
+fn urdf_not_found() {
+    let text = replaced(
+        "builtin = \"panda\"",
+        "urdf = \"no-such-robot.urdf\"\nbase = \"panda_link0\"\ntip = \"panda_link8\"",
+    );
+    assert_rejected("urdf", &text, "robot.urdf", "no-such-robot.urdf");
+}
+
+#[test]
+fn target_seen_from_behind() {
+    // The camera looks down at q0; a point 2 m above the flange is behind it.
+    assert_rejected(
+        "behind",
+        &replaced("point = [0.45, 0.25, 0.0]", "point = [0.3, 0.0, 2.5]"),
+        "tasks[1].point",
+        "from behind",
+    );
+}
+
+#[test]
+fn syntax_error_names_line() {
+    let line = DEFAULT
+        .lines()
+        .position(|l| l.starts_with("dt = "))
+        .expect("a dt line")
+        + 1;
+    assert_rejected(
+        "syntax",
+        &replaced("dt = 0.001", "dt = = 0.001"),
+        &format!("line {line}"),
+        "",
+    );
+}
+
+#[test]
+fn unknown_embedded_name_is_bad_input() {
+    let result = Command::new(env!("CARGO_BIN_EXE_cbf"))
+        .args(["run", "--scenario-name", "nope", "--out"])
+        .arg(Path::new("/nonexistent/out"))
+        .output()
+        .expect("run cbf");
+    assert_eq!(result.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&result.stderr).contains("--scenario-name"));
+}
