@@ -1,1 +1,93 @@
-fn main() {}
+//! Speed of the backends on the controller's QP (7 joint velocities + 3 slacks, 7 joint-limit
+//! rows, 3 task rows with norms in the hundreds, 2 priority rows):
+//!
+//! * `controller/active-set-warm`: solved again after a small change of data (each iteration
+//!   alternates between two problems whose task right-hand sides differ by 1e-2), warm-started
+//!   from the previous working set: the 1 kHz control loop;
+//! * `controller/active-set-cold`: the same with warm start off;
+//! * `controller/clarabel`: the same problems on Clarabel (interior point), for the ratio;
+//! * `kernel/*`: `d = J' n` at n = 10 written as plain loops vs faer's `matmul`, the measurement
+//!   behind the crate's choice of plain-loop kernels.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+#[cfg(feature = "active-set")]
+fn solve_loop<S: qp_backends::QpSolver>(c: &mut Criterion, name: &str, settings: S::Settings) {
+    use qp_backends::QpSolution;
+    let problems = [
+        common::controller_problem(0.0),
+        common::controller_problem(0.01),
+    ];
+    let mut solver = S::new(problems[0].dims(), settings).unwrap();
+    let mut sol = QpSolution::new(problems[0].dims());
+    let mut k = 0_usize;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            k += 1;
+            let info = solver
+                .solve(black_box(&problems[k % 2].as_ref()), &mut sol)
+                .unwrap();
+            black_box(info.status)
+        })
+    });
+}
+
+fn controller(c: &mut Criterion) {
+    #[cfg(feature = "active-set")]
+    {
+        use qp_backends::{ActiveSetSettings, ActiveSetSolver};
+        solve_loop::<ActiveSetSolver>(
+            c,
+            "controller/active-set-warm",
+            ActiveSetSettings::default(),
+        );
+        solve_loop::<ActiveSetSolver>(
+            c,
+            "controller/active-set-cold",
+            ActiveSetSettings {
+                warm_start: false,
+                ..Default::default()
+            },
+        );
+    }
+    #[cfg(all(feature = "active-set", feature = "clarabel"))]
+    solve_loop::<qp_backends::ClarabelSolver>(c, "controller/clarabel", Default::default());
+    let _ = c;
+}
+
+fn kernels(c: &mut Criterion) {
+    use faer::{linalg::matmul::matmul, Accum, Col, Mat, Par};
+    let n = 10;
+    let j = Mat::<f64>::from_fn(n, n, |i, k| 1.0 / (1.0 + i as f64 + 2.0 * k as f64));
+    let v = Col::<f64>::from_fn(n, |i| (i as f64).sin());
+    let mut d = Col::<f64>::zeros(n);
+    c.bench_function("kernel/jt_n-plain-loops", |b| {
+        b.iter(|| {
+            let v = black_box(&v);
+            for (k, dk) in d.iter_mut().enumerate() {
+                *dk = j.col(k).iter().zip(v.iter()).map(|(a, b)| a * b).sum();
+            }
+            black_box(&d);
+        })
+    });
+    c.bench_function("kernel/jt_n-faer-matmul", |b| {
+        b.iter(|| {
+            matmul(
+                d.as_mat_mut(),
+                Accum::Replace,
+                j.transpose(),
+                black_box(&v).as_mat(),
+                1.0,
+                Par::Seq,
+            );
+            black_box(&d);
+        })
+    });
+}
+
+criterion_group!(benches, controller, kernels);
+criterion_main!(benches);

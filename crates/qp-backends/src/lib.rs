@@ -1,7 +1,24 @@
 //! Dense convex quadratic programs, a solver trait, and interchangeable backends.
 //!
-//! (Crate documentation to be completed with the backends.)
+//! (Crate documentation completed below with the backends.)
 
 mod problem;
+mod validate;
 
-pub use problem::{BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart};
+#[cfg(feature = "active-set")]
+mod active_set;
+#[cfg(any(feature = "active-set", feature = "clarabel"))]
+mod backend;
+#[cfg(feature = "clarabel")]
+mod clarabel_backend;
+
+#[cfg(feature = "active-set")]
+pub use active_set::{ActiveSetSettings, ActiveSetSolver};
+#[cfg(any(feature = "active-set", feature = "clarabel"))]
+pub use backend::{available_backends, AnySettings, AnySolver, Backend, DefaultSolver};
+#[cfg(feature = "clarabel")]
+pub use clarabel_backend::{ClarabelSettings, ClarabelSolver, LOOSE_RHS};
+pub use problem::{
+    BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart,
+};
+pub use validate::{check_problem, check_solution, check_symmetric};

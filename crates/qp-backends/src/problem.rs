@@ -27,17 +27,34 @@ impl<'a> RowMajor<'a> {
     ///
     /// # Errors
     /// [`QpError::Dimension`] when `data.len() != nrows * ncols`; `what` names the matrix.
-    pub fn new(what: &'static str, data: &'a [f64], nrows: usize, ncols: usize) -> Result<Self, QpError> {
-        let expected = nrows.checked_mul(ncols).ok_or(QpError::Dimension { what, expected: usize::MAX, got: data.len() })?;
+    pub fn new(
+        what: &'static str,
+        data: &'a [f64],
+        nrows: usize,
+        ncols: usize,
+    ) -> Result<Self, QpError> {
+        let expected = nrows.checked_mul(ncols).ok_or(QpError::Dimension {
+            what,
+            expected: usize::MAX,
+            got: data.len(),
+        })?;
         if data.len() != expected {
-            return Err(QpError::Dimension { what, expected, got: data.len() });
+            return Err(QpError::Dimension {
+                what,
+                expected,
+                got: data.len(),
+            });
         }
         Ok(Self { data, nrows, ncols })
     }
 
     /// An empty `0 x ncols` matrix (no rows).
     pub fn empty(ncols: usize) -> Self {
-        Self { data: &[], nrows: 0, ncols }
+        Self {
+            data: &[],
+            nrows: 0,
+            ncols,
+        }
     }
 
     /// Number of rows.
@@ -94,6 +111,27 @@ pub struct QpRef<'a> {
     pub ub: Option<&'a [f64]>,
 }
 
+impl QpRef<'_> {
+    /// The dimensions this problem's matrices have (`P`'s rows, `G`'s rows, `A`'s rows).
+    pub fn dims(&self) -> QpDims {
+        QpDims {
+            n: self.p.nrows(),
+            m_ineq: self.g.nrows(),
+            m_eq: self.a.nrows(),
+        }
+    }
+
+    /// The cost `1/2 x'Px + q'x` at `x` (length `n`).
+    pub fn objective(&self, x: &[f64]) -> f64 {
+        let mut total = 0.0;
+        for (i, &xi) in x.iter().enumerate() {
+            let px: f64 = self.p.row(i).iter().zip(x).map(|(pij, xj)| pij * xj).sum();
+            total += xi * (0.5 * px + self.q[i]);
+        }
+        total
+    }
+}
+
 /// What a solver found. An outcome, not an error: every value comes back inside `Ok(QpInfo)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
@@ -102,6 +140,9 @@ pub enum QpStatus {
     Optimal,
     /// The constraints admit no point (for example contradictory hard rows).
     Infeasible,
+    /// The cost is unbounded below on the feasible set (possible only with a singular `P`,
+    /// which the active-set backend refuses).
+    Unbounded,
     /// The iteration cap was reached before optimality.
     IterationLimit,
     /// The backend lost accuracy (ill-conditioning) before reaching a verdict.
@@ -114,6 +155,7 @@ impl QpStatus {
         match self {
             QpStatus::Optimal => "optimal",
             QpStatus::Infeasible => "infeasible",
+            QpStatus::Unbounded => "unbounded",
             QpStatus::IterationLimit => "iteration_limit",
             QpStatus::NumericalTrouble => "numerical_trouble",
         }
@@ -212,6 +254,16 @@ pub enum QpError {
         expected: QpDims,
         /// Dimensions of the problem passed to `solve`.
         got: QpDims,
+    },
+    /// A backend setting is out of its range.
+    #[error("{backend} setting {setting} = {value} is out of range (tolerances must be finite and > 0, iteration caps > 0)")]
+    BadSetting {
+        /// The backend whose settings were refused.
+        backend: &'static str,
+        /// The setting's field name.
+        setting: &'static str,
+        /// The value given.
+        value: f64,
     },
     /// No backend of that name was compiled in.
     #[error("unknown QP backend '{name}' (compiled in: {})", available.join(", "))]

@@ -1,0 +1,247 @@
+//! The problem's rows, normalised into the dual method's form `n' x >= b` with `|n| = 1`.
+//!
+//! * `G x <= h` row `c' x <= h` becomes `n = -c/|c|`, `b = -h/|c|`;
+//! * `A x = b` row `a' x = beta` becomes `n = a/|a|`, `b = beta/|a|` (kept active throughout);
+//! * `lb_i <= x_i` becomes `n = e_i`, `b = lb_i`; `x_i <= ub_i` becomes `n = -e_i`, `b = -ub_i`.
+//!
+//! Normalising makes the method invariant to row scaling (rows of norm 1e-3 and 1e3 give the same
+//! iterates up to rounding) and makes every slack a distance in `x`. Rows with one non-zero entry
+//! (joint limits passed as rows) are stored as signed unit vectors, so they cost `O(1)` like bounds.
+//! Rows that bind nothing are left out: `h_i = +inf`, infinite bounds, and all-zero rows that hold
+//! (`0 <= h_i`); an all-zero row that fails is reported as [`Built::ZeroRowViolated`].
+
+use super::factor::Normal;
+use crate::problem::QpRef;
+
+/// Where an internal constraint comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Origin {
+    /// Row `i` of `A x = b`.
+    Eq(usize),
+    /// Row `i` of `G x <= h`.
+    Ineq(usize),
+    /// `lb_i <= x_i`.
+    Lower(usize),
+    /// `x_i <= ub_i`.
+    Upper(usize),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Shape {
+    Dense { offset: usize },
+    Unit { index: usize, sign: f64 },
+}
+
+/// One normalised constraint.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Constraint {
+    /// Its origin in the problem.
+    pub(super) origin: Origin,
+    shape: Shape,
+    /// Normalised right-hand side `b`.
+    pub(super) rhs: f64,
+    /// `1/|row|`: an internal multiplier times this is the multiplier of the original row.
+    pub(super) scale: f64,
+}
+
+/// Result of [`Constraints::build`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Built {
+    /// The list is ready.
+    Ready,
+    /// This all-zero row cannot hold (`0 <= h_i` or `0 = b_i` fails beyond the tolerance).
+    ZeroRowViolated(Origin),
+}
+
+/// The normalised constraint list; equalities come first.
+#[derive(Debug, Clone)]
+pub(super) struct Constraints {
+    n: usize,
+    rows: Vec<f64>,
+    list: Vec<Constraint>,
+    n_eq: usize,
+    /// Constraint id of each `G` row, if it is in the list.
+    ineq_id: Vec<Option<usize>>,
+    /// Constraint ids of each variable's lower and upper bound, if finite.
+    lower_id: Vec<Option<usize>>,
+    upper_id: Vec<Option<usize>>,
+}
+
+impl Constraints {
+    /// Storage for `n` variables, `m_ineq` + `m_eq` rows.
+    pub(super) fn new(n: usize, m_ineq: usize, m_eq: usize) -> Self {
+        Self {
+            n,
+            rows: vec![0.0; (m_ineq + m_eq) * n],
+            list: Vec::with_capacity(m_ineq + m_eq + 2 * n),
+            n_eq: 0,
+            ineq_id: vec![None; m_ineq],
+            lower_id: vec![None; n],
+            upper_id: vec![None; n],
+        }
+    }
+
+    /// Fills the list from `qp` (already validated). `tol` is the slack allowed to an all-zero row.
+    pub(super) fn build(&mut self, qp: &QpRef<'_>, tol: f64) -> Built {
+        self.list.clear();
+        self.ineq_id.fill(None);
+        self.lower_id.fill(None);
+        self.upper_id.fill(None);
+        let mut offset = 0;
+        for i in 0..qp.a.nrows() {
+            match self.push_row(qp.a.row(i), qp.b[i], 1.0, Origin::Eq(i), &mut offset) {
+                RowKind::Zero if qp.b[i].abs() > tol => {
+                    return Built::ZeroRowViolated(Origin::Eq(i))
+                }
+                _ => {}
+            }
+        }
+        self.n_eq = self.list.len();
+        for i in 0..qp.g.nrows() {
+            if qp.h[i] == f64::INFINITY {
+                continue;
+            }
+            match self.push_row(qp.g.row(i), qp.h[i], -1.0, Origin::Ineq(i), &mut offset) {
+                RowKind::Zero if qp.h[i] < -tol => return Built::ZeroRowViolated(Origin::Ineq(i)),
+                RowKind::Zero => {}
+                RowKind::Pushed => self.ineq_id[i] = Some(self.list.len() - 1),
+            }
+        }
+        for i in 0..self.n {
+            if let Some(lb) = qp.lb {
+                if lb[i] > f64::NEG_INFINITY {
+                    self.lower_id[i] = Some(self.list.len());
+                    self.push_unit(i, 1.0, lb[i], Origin::Lower(i));
+                }
+            }
+            if let Some(ub) = qp.ub {
+                if ub[i] < f64::INFINITY {
+                    self.upper_id[i] = Some(self.list.len());
+                    self.push_unit(i, -1.0, -ub[i], Origin::Upper(i));
+                }
+            }
+        }
+        Built::Ready
+    }
+
+    /// Pushes `sign * row / |row|` with rhs `sign * rhs / |row|` unless the row is all zero.
+    fn push_row(
+        &mut self,
+        row: &[f64],
+        rhs: f64,
+        sign: f64,
+        origin: Origin,
+        offset: &mut usize,
+    ) -> RowKind {
+        let mut nonzeros = 0;
+        let mut last = 0;
+        let mut max_abs = 0.0_f64;
+        for (j, &v) in row.iter().enumerate() {
+            // Subnormal entries count as zero: they carry no usable direction.
+            if v.abs() >= f64::MIN_POSITIVE {
+                nonzeros += 1;
+                last = j;
+                max_abs = max_abs.max(v.abs());
+            }
+        }
+        if nonzeros == 0 {
+            return RowKind::Zero;
+        }
+        if nonzeros == 1 {
+            let scale = 1.0 / row[last].abs();
+            let s = sign * row[last].signum();
+            self.list.push(Constraint {
+                origin,
+                shape: Shape::Unit {
+                    index: last,
+                    sign: s,
+                },
+                rhs: sign * rhs * scale,
+                scale,
+            });
+            return RowKind::Pushed;
+        }
+        // Norm computed on the row divided by its largest entry: no overflow or underflow.
+        let inv_max = 1.0 / max_abs;
+        let norm = max_abs
+            * row
+                .iter()
+                .map(|v| (v * inv_max) * (v * inv_max))
+                .sum::<f64>()
+                .sqrt();
+        let scale = 1.0 / norm;
+        let dst = &mut self.rows[*offset..*offset + self.n];
+        for (d, &v) in dst.iter_mut().zip(row) {
+            *d = if v.abs() >= f64::MIN_POSITIVE {
+                sign * v * scale
+            } else {
+                0.0
+            };
+        }
+        self.list.push(Constraint {
+            origin,
+            shape: Shape::Dense { offset: *offset },
+            rhs: sign * rhs * scale,
+            scale,
+        });
+        *offset += self.n;
+        RowKind::Pushed
+    }
+
+    fn push_unit(&mut self, index: usize, sign: f64, rhs: f64, origin: Origin) {
+        self.list.push(Constraint {
+            origin,
+            shape: Shape::Unit { index, sign },
+            rhs,
+            scale: 1.0,
+        });
+    }
+
+    /// Number of constraints in the list.
+    pub(super) fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Number of equality constraints (ids `0..n_eq`).
+    pub(super) fn n_eq(&self) -> usize {
+        self.n_eq
+    }
+
+    /// Constraint `id`.
+    pub(super) fn get(&self, id: usize) -> Constraint {
+        self.list[id]
+    }
+
+    /// The normal of constraint `id`.
+    pub(super) fn normal(&self, id: usize) -> Normal<'_> {
+        match self.list[id].shape {
+            Shape::Dense { offset } => Normal::Dense(&self.rows[offset..offset + self.n]),
+            Shape::Unit { index, sign } => Normal::Unit { index, sign },
+        }
+    }
+
+    /// The slack `n' x - b` of constraint `id` (negative when violated).
+    #[inline]
+    pub(super) fn slack(&self, id: usize, x: &[f64]) -> f64 {
+        self.normal(id).dot(x) - self.list[id].rhs
+    }
+
+    /// The constraint id of `G` row `i`, if that row is in the list.
+    pub(super) fn ineq_id(&self, i: usize) -> Option<usize> {
+        self.ineq_id[i]
+    }
+
+    /// The constraint id of a variable's lower (`upper == false`) or upper bound, if finite.
+    pub(super) fn bound_id(&self, i: usize, upper: bool) -> Option<usize> {
+        if upper {
+            self.upper_id[i]
+        } else {
+            self.lower_id[i]
+        }
+    }
+}
+
+enum RowKind {
+    Zero,
+    Pushed,
+}

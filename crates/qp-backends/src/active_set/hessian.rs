@@ -1,0 +1,197 @@
+//! The Hessian `P = L L'`: validated, factored once and cached while `P` is unchanged.
+//!
+//! The dual method needs `J0 = L^{-T}` (so that `J0 J0' = P^{-1}`) as the starting basis of its
+//! working-set factorisation, and the unconstrained minimiser `x0 = -P^{-1} q = -J0 J0' q`.
+//! A diagonal `P` (the controller's case) is detected and needs no Cholesky at all.
+
+use faer::Mat;
+
+use super::kernels::dot;
+use crate::problem::QpError;
+use crate::validate::check_symmetric;
+
+/// Relative size below which a Cholesky pivot counts as zero (`P` not numerically definite).
+const PIVOT_REL_TOL: f64 = 1e-14;
+
+/// Cached factorisation of the last `P` seen.
+#[derive(Debug, Clone)]
+pub(super) struct Hessian {
+    n: usize,
+    /// Row-major copy of the `P` that `j0` belongs to.
+    cached: Vec<f64>,
+    /// Whether `cached` holds a validated, factored `P`.
+    valid: bool,
+    /// `L^{-T}`, upper triangular (diagonal when `P` is).
+    j0: Mat<f64>,
+    /// Cholesky factor `L` (lower triangular), used for a dense `P` only.
+    l: Mat<f64>,
+}
+
+impl Hessian {
+    /// Storage for `n x n` Hessians.
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            n,
+            cached: vec![0.0; n * n],
+            valid: false,
+            j0: Mat::zeros(n, n),
+            l: Mat::zeros(n, n),
+        }
+    }
+
+    /// `L^{-T}` of the current `P`, column-major with contiguous columns.
+    pub(super) fn j0(&self) -> &Mat<f64> {
+        &self.j0
+    }
+
+    /// Makes the cache hold `p` (row-major `n x n`, already checked finite).
+    /// A `p` equal to the cached one costs one comparison pass and nothing else.
+    ///
+    /// # Errors
+    /// [`QpError::NotSymmetric`] or [`QpError::NotPositiveDefinite`]; the cache is then invalid.
+    pub(super) fn update(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {
+        if self.valid && self.cached.as_slice() == p {
+            return Ok(());
+        }
+        self.valid = false;
+        check_symmetric(p, self.n)?;
+        if is_diagonal(p, self.n) {
+            self.factor_diagonal(p, backend)?;
+        } else {
+            self.factor_dense(p, backend)?;
+        }
+        self.cached.copy_from_slice(p);
+        self.valid = true;
+        Ok(())
+    }
+
+    /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch.
+    pub(super) fn unconstrained_minimiser(&self, q: &[f64], tmp: &mut [f64], x0: &mut [f64]) {
+        for (j, t) in tmp.iter_mut().enumerate() {
+            *t = dot(self.j0.col_as_slice(j), q);
+        }
+        x0.fill(0.0);
+        for (j, &t) in tmp.iter().enumerate() {
+            for (xi, &jij) in x0.iter_mut().zip(self.j0.col_as_slice(j)) {
+                *xi -= jij * t;
+            }
+        }
+    }
+
+    fn factor_diagonal(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {
+        let n = self.n;
+        let max_diag = (0..n).map(|i| p[i * n + i].abs()).fold(0.0, f64::max);
+        self.j0.fill(0.0);
+        for i in 0..n {
+            let value = p[i * n + i];
+            if value <= PIVOT_REL_TOL * max_diag || value <= 0.0 {
+                return Err(QpError::NotPositiveDefinite {
+                    backend,
+                    pivot: i,
+                    value,
+                });
+            }
+            self.j0[(i, i)] = 1.0 / value.sqrt();
+        }
+        Ok(())
+    }
+
+    /// Cholesky `P = L L'` (plain loops: at n ~ 10 they beat a generic routine's set-up cost),
+    /// then `J0 = L^{-T}` column by column: column `k` of `J0` is row `k` of `L^{-1}`.
+    fn factor_dense(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {
+        let n = self.n;
+        let max_diag = (0..n).map(|i| p[i * n + i].abs()).fold(0.0, f64::max);
+        let l = &mut self.l;
+        l.fill(0.0);
+        for j in 0..n {
+            let mut pivot = p[j * n + j];
+            for k in 0..j {
+                pivot -= l[(j, k)] * l[(j, k)];
+            }
+            if pivot <= PIVOT_REL_TOL * max_diag || pivot <= 0.0 {
+                return Err(QpError::NotPositiveDefinite {
+                    backend,
+                    pivot: j,
+                    value: pivot,
+                });
+            }
+            let ljj = pivot.sqrt();
+            l[(j, j)] = ljj;
+            for i in j + 1..n {
+                let mut s = p[i * n + j];
+                for k in 0..j {
+                    s -= l[(i, k)] * l[(j, k)];
+                }
+                l[(i, j)] = s / ljj;
+            }
+        }
+        // Row k of L^{-1} solves y' L = e_k', i.e. L' y = e_k (back substitution); y_i = 0 for i > k.
+        self.j0.fill(0.0);
+        for k in 0..n {
+            let col = self.j0.col_as_slice_mut(k);
+            for i in (0..=k).rev() {
+                let mut s = if i == k { 1.0 } else { 0.0 };
+                for (m, &cm) in col.iter().enumerate().take(k + 1).skip(i + 1) {
+                    s -= l[(m, i)] * cm;
+                }
+                col[i] = s / l[(i, i)];
+            }
+        }
+        Ok(())
+    }
+}
+
+fn is_diagonal(p: &[f64], n: usize) -> bool {
+    p.iter()
+        .enumerate()
+        .all(|(k, &v)| v == 0.0 || k / n == k % n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `J0 J0'` must be `P^{-1}`, checked as `P (J0 J0') = I` (hand-made SPD matrix, 1e-12).
+    #[test]
+    fn j0_inverts_a_dense_spd_matrix() {
+        let p = [4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0];
+        let mut h = Hessian::new(3);
+        h.update(&p, "test").unwrap();
+        let j = h.j0();
+        for r in 0..3 {
+            for c in 0..3 {
+                let mut prod = 0.0;
+                for k in 0..3 {
+                    let pinv_kc: f64 = (0..3).map(|m| j[(k, m)] * j[(c, m)]).sum();
+                    prod += p[r * 3 + k] * pinv_kc;
+                }
+                let want = if r == c { 1.0 } else { 0.0 };
+                assert!((prod - want).abs() < 1e-12, "({r},{c}) = {prod}");
+            }
+        }
+    }
+
+    #[test]
+    fn indefinite_matrix_reports_its_pivot() {
+        // [[1, 2], [2, 1]] has second pivot 1 - 4 = -3.
+        let mut h = Hessian::new(2);
+        let e = h.update(&[1.0, 2.0, 2.0, 1.0], "test").unwrap_err();
+        assert_eq!(
+            e,
+            QpError::NotPositiveDefinite {
+                backend: "test",
+                pivot: 1,
+                value: -3.0
+            }
+        );
+        let e = h.update(&[1.0, 0.0, 0.0, -1.0], "test").unwrap_err();
+        assert_eq!(
+            e,
+            QpError::NotPositiveDefinite {
+                backend: "test",
+                pivot: 1,
+                value: -1.0
+            }
+        );
+    }
+}

@@ -1,0 +1,89 @@
+//! Plain-loop kernels over contiguous slices. At the sizes of a control QP (n ~ 10) these beat
+//! calling a general dense routine, whose dispatch costs more than the arithmetic.
+
+/// `a . b` over the common length.
+#[inline]
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0_f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// `y += alpha * x`.
+#[inline]
+pub(super) fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, &xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
+    }
+}
+
+/// A plane (Givens) rotation `[c s; -s c]` that maps `(a, b)` to `(r, 0)`.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Givens {
+    c: f64,
+    s: f64,
+}
+
+impl Givens {
+    /// The rotation zeroing `b` against `a`, and `r = sqrt(a^2 + b^2)`; `None` when `b == 0`.
+    #[inline]
+    pub(super) fn zeroing(a: f64, b: f64) -> Option<(Self, f64)> {
+        if b == 0.0 {
+            return None;
+        }
+        let r = (a * a + b * b).sqrt();
+        Some((Self { c: a / r, s: b / r }, r))
+    }
+
+    /// Applies the rotation to the pair of vectors `(u, v)`: `u <- c u + s v`, `v <- -s u + c v`.
+    #[inline]
+    pub(super) fn apply(self, u: &mut [f64], v: &mut [f64]) {
+        for (ui, vi) in u.iter_mut().zip(v.iter_mut()) {
+            let (a, b) = (*ui, *vi);
+            *ui = self.c * a + self.s * b;
+            *vi = self.c * b - self.s * a;
+        }
+    }
+
+    /// Applies the rotation to one pair of numbers.
+    #[inline]
+    pub(super) fn apply_pair(self, a: &mut f64, b: &mut f64) {
+        let (x, y) = (*a, *b);
+        *a = self.c * x + self.s * y;
+        *b = self.c * y - self.s * x;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dot_matches_naive_sum_for_every_tail_length() {
+        for len in 0..11 {
+            let a: Vec<f64> = (0..len).map(|i| i as f64 + 0.5).collect();
+            let b: Vec<f64> = (0..len).map(|i| 2.0 - i as f64).collect();
+            let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!((dot(&a, &b) - naive).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn givens_zeroes_the_second_entry_and_keeps_the_norm() {
+        let (g, r) = Givens::zeroing(3.0, -4.0).unwrap();
+        assert!((r - 5.0).abs() < 1e-15);
+        let (mut a, mut b) = (3.0, -4.0);
+        g.apply_pair(&mut a, &mut b);
+        assert!((a - 5.0).abs() < 1e-15 && b.abs() < 1e-15);
+    }
+}

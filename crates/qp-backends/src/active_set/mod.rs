@@ -1,0 +1,431 @@
+//! The `active-set` backend: a dense dual active-set method of the Goldfarb-Idnani family for
+//! strictly convex QPs (`P` symmetric positive definite).
+//!
+//! # Method
+//!
+//! Every row is normalised into `n' x >= b` with `|n| = 1` (see the `constraints` module). The
+//! method starts at the unconstrained minimiser `x0 = -P^{-1} q` (for the controller's QP,
+//! `q = 0` and `x0 = 0`) with an empty working set, and repeats:
+//!
+//! 1. pick the most violated row `p` (largest `-(n_p' x - b_p)` beyond
+//!    `primal_tol * (1 + |b_p|)`); if none, `x` is optimal;
+//! 2. step along the primal direction `z` (which keeps the working set's rows fixed) and the dual
+//!    direction `r`, as far as the first of: `p` becomes satisfied (full step, `p` joins the working
+//!    set) or a working multiplier reaches zero (partial step, that row leaves); repeat 2 until `p`
+//!    has joined;
+//! 3. if `z = 0` and no multiplier blocks, the rows are contradictory: [`QpStatus::Infeasible`].
+//!
+//! Every iterate is the minimiser over its working set with non-negative multipliers, so the
+//! returned `x` is always the optimum of a relaxation of the problem, and it is finite.
+//! Equalities enter first and never leave. The working-set factorisation (`factor` module) is
+//! updated by Givens rotations in `O(n^2)` per change.
+//!
+//! # Warm start
+//!
+//! With [`ActiveSetSettings::warm_start`] (the default) a solve starts from the working set of the
+//! previous optimal solve: those rows are first imposed as equalities (each in `O(n^2)`), rows whose
+//! multiplier comes out negative are released one at a time (most negative first, moving `x` to
+//! the minimiser of the remaining set), and the loop above continues from there. A control loop
+//! whose active set does not change thus needs no dual iteration at all.
+//!
+//! # Statuses and `x`
+//!
+//! * `Optimal`: `x` satisfies every row within `primal_tol * (1 + |b|)` (normalised rows).
+//! * `Infeasible`: `x` is the last iterate (the optimum over the working set at the moment the
+//!   contradiction was found), or `-P^{-1} q` when an all-zero row fails.
+//! * `IterationLimit` (after `max_iter` working-set changes, the guard against cycling on degenerate
+//!   data): `x` is the last iterate.
+//! * `NumericalTrouble`: a non-finite number appeared; `x` is set to zeros.
+
+mod constraints;
+mod factor;
+mod hessian;
+mod kernels;
+
+use constraints::{Built, Constraints, Origin};
+use factor::WorkingSet;
+use hessian::Hessian;
+use kernels::axpy;
+
+use crate::problem::{
+    BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, WarmStart,
+};
+use crate::validate::{check_problem, check_solution};
+
+/// Settings of [`ActiveSetSolver`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActiveSetSettings {
+    /// Allowed violation of a normalised row (a distance in `x`), relative to `1 + |b|`.
+    /// Default `1e-9`.
+    pub primal_tol: f64,
+    /// Multipliers above `-dual_tol` count as non-negative when a warm-started working set is
+    /// checked. Default `1e-12`.
+    pub dual_tol: f64,
+    /// A new row counts as linearly dependent on the working set when the part of `L^{-1} n`
+    /// outside the working set's span is below `dependence_tol` times `|L^{-1} n|`. Default `1e-10`.
+    pub dependence_tol: f64,
+    /// Cap on working-set changes per solve; reaching it returns [`QpStatus::IterationLimit`].
+    /// Default `1000`.
+    pub max_iter: u32,
+    /// Start each solve from the previous optimal solve's working set. Default `true`.
+    pub warm_start: bool,
+}
+
+impl Default for ActiveSetSettings {
+    fn default() -> Self {
+        Self {
+            primal_tol: 1e-9,
+            dual_tol: 1e-12,
+            dependence_tol: 1e-10,
+            max_iter: 1000,
+            warm_start: true,
+        }
+    }
+}
+
+impl ActiveSetSettings {
+    fn check(&self) -> Result<(), QpError> {
+        let positive = [
+            ("primal_tol", self.primal_tol),
+            ("dual_tol", self.dual_tol),
+            ("dependence_tol", self.dependence_tol),
+        ];
+        for (setting, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(QpError::BadSetting {
+                    backend: ActiveSetSolver::NAME,
+                    setting,
+                    value,
+                });
+            }
+        }
+        if self.max_iter == 0 {
+            return Err(QpError::BadSetting {
+                backend: ActiveSetSolver::NAME,
+                setting: "max_iter",
+                value: 0.0,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The dual active-set backend (see the [module docs](self)). Allocates in [`QpSolver::new`] only.
+#[derive(Debug, Clone)]
+pub struct ActiveSetSolver {
+    dims: QpDims,
+    settings: ActiveSetSettings,
+    hessian: Hessian,
+    cons: Constraints,
+    ws: WorkingSet,
+    x: Vec<f64>,
+    tmp: Vec<f64>,
+    /// Constraint ids of the working set, in factorisation order (equalities first).
+    active: Vec<usize>,
+    /// Multipliers of `active`, same order.
+    lambda: Vec<f64>,
+    n_eq_active: usize,
+    is_active: Vec<bool>,
+    warm_ineq: Vec<bool>,
+    warm_box: Vec<BoundState>,
+    warm_pending: bool,
+}
+
+impl ActiveSetSolver {
+    /// The settings in use.
+    pub fn settings(&self) -> &ActiveSetSettings {
+        &self.settings
+    }
+
+    fn primal_tol(&self, id: usize) -> f64 {
+        self.settings.primal_tol * (1.0 + self.cons.get(id).rhs.abs())
+    }
+
+    /// Tries to add constraint `id` as an equality (full step whatever its sign). Returns `false`
+    /// and changes nothing but the null-space basis when it depends on the working set.
+    fn add_forced(&mut self, id: usize) -> bool {
+        let d_norm2 = self.ws.project(self.cons.normal(id));
+        let h = self.ws.rotate_null_space();
+        let tol = self.settings.dependence_tol;
+        if h * h <= tol * tol * d_norm2 {
+            return false;
+        }
+        let t = -self.cons.slack(id, &self.x) / (h * h);
+        axpy(t * h, self.ws.step_column(), &mut self.x);
+        for (l, r) in self.lambda.iter_mut().zip(self.ws.dual_direction()) {
+            *l -= t * r;
+        }
+        self.ws.push();
+        self.active.push(id);
+        self.lambda.push(t);
+        self.is_active[id] = true;
+        true
+    }
+
+    fn remove_at(&mut self, k: usize) {
+        self.ws.remove(k);
+        let id = self.active.remove(k);
+        self.lambda.remove(k);
+        self.is_active[id] = false;
+    }
+
+    /// Releases the working row at position `k` and moves to the minimiser of the remaining set:
+    /// `x -= lambda_k z`, `lambda += lambda_k r`, with `z, r` the directions of that row.
+    fn release_and_move(&mut self, k: usize) {
+        let id = self.active[k];
+        let lam = self.lambda[k];
+        self.remove_at(k);
+        self.ws.project(self.cons.normal(id));
+        let h = self.ws.rotate_null_space();
+        axpy(-lam * h, self.ws.step_column(), &mut self.x);
+        for (l, r) in self.lambda.iter_mut().zip(self.ws.dual_direction()) {
+            *l += lam * r;
+        }
+    }
+
+    /// Imposes the remembered working set, then releases rows with negative multipliers.
+    fn apply_warm_start(&mut self, iterations: &mut u32) {
+        for i in 0..self.dims.m_ineq {
+            if let (true, Some(id)) = (self.warm_ineq[i], self.cons.ineq_id(i)) {
+                if !self.is_active[id] && self.ws.len() < self.dims.n && self.add_forced(id) {
+                    *iterations += 1;
+                }
+            }
+        }
+        for i in 0..self.dims.n {
+            let id = match self.warm_box[i] {
+                BoundState::Free => None,
+                BoundState::Lower => self.cons.bound_id(i, false),
+                BoundState::Upper => self.cons.bound_id(i, true),
+            };
+            if let Some(id) = id {
+                if !self.is_active[id] && self.ws.len() < self.dims.n && self.add_forced(id) {
+                    *iterations += 1;
+                }
+            }
+        }
+        loop {
+            let mut most_negative = -self.settings.dual_tol;
+            let mut release = None;
+            for (k, &l) in self.lambda.iter().enumerate().skip(self.n_eq_active) {
+                if l < most_negative {
+                    most_negative = l;
+                    release = Some(k);
+                }
+            }
+            let Some(k) = release else { break };
+            self.release_and_move(k);
+            *iterations += 1;
+        }
+    }
+
+    /// The most violated inactive inequality, with its slack.
+    fn most_violated(&self) -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        for id in self.cons.n_eq()..self.cons.len() {
+            if self.is_active[id] {
+                continue;
+            }
+            let s = self.cons.slack(id, &self.x);
+            if s < -self.primal_tol(id) && best.is_none_or(|(_, sb)| s < sb) {
+                best = Some((id, s));
+            }
+        }
+        best
+    }
+
+    /// The dual iterations (steps 1-3 of the module docs).
+    fn dual_loop(&mut self, iterations: &mut u32) -> QpStatus {
+        let dep_tol2 = self.settings.dependence_tol * self.settings.dependence_tol;
+        while let Some((p, _)) = self.most_violated() {
+            let mut lam_p = 0.0;
+            loop {
+                if *iterations >= self.settings.max_iter {
+                    return QpStatus::IterationLimit;
+                }
+                *iterations += 1;
+                let d_norm2 = self.ws.project(self.cons.normal(p));
+                let h = self.ws.rotate_null_space();
+                let dependent = h * h <= dep_tol2 * d_norm2;
+                let s_p = self.cons.slack(p, &self.x);
+                let r = self.ws.dual_direction();
+                let (mut t1, mut block) = (f64::INFINITY, None);
+                for (k, (&rk, &lk)) in r
+                    .iter()
+                    .zip(&self.lambda)
+                    .enumerate()
+                    .skip(self.n_eq_active)
+                {
+                    if rk > 0.0 {
+                        let t = lk.max(0.0) / rk;
+                        if t < t1 {
+                            t1 = t;
+                            block = Some(k);
+                        }
+                    }
+                }
+                let t2 = if dependent {
+                    f64::INFINITY
+                } else {
+                    (-s_p / (h * h)).max(0.0)
+                };
+                if t1 == f64::INFINITY && t2 == f64::INFINITY {
+                    return QpStatus::Infeasible;
+                }
+                let t = t1.min(t2);
+                for (l, rk) in self.lambda.iter_mut().zip(r) {
+                    *l -= t * rk;
+                }
+                lam_p += t;
+                if !dependent {
+                    axpy(t * h, self.ws.step_column(), &mut self.x);
+                }
+                match block {
+                    Some(k) if t1 < t2 => {
+                        self.lambda[k] = 0.0;
+                        self.remove_at(k);
+                    }
+                    _ => {
+                        self.ws.push();
+                        self.active.push(p);
+                        self.lambda.push(lam_p);
+                        self.is_active[p] = true;
+                        break;
+                    }
+                }
+            }
+        }
+        QpStatus::Optimal
+    }
+
+    /// Runs the method on validated data; returns the status and the iteration count.
+    fn run(&mut self, qp: &QpRef<'_>) -> (QpStatus, u32) {
+        self.hessian
+            .unconstrained_minimiser(qp.q, &mut self.tmp, &mut self.x);
+        self.ws.reset(self.hessian.j0());
+        self.active.clear();
+        self.lambda.clear();
+        self.n_eq_active = 0;
+        self.is_active.fill(false);
+        if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol) {
+            return (QpStatus::Infeasible, 0);
+        }
+        let mut iterations = 0;
+        for id in 0..self.cons.n_eq() {
+            iterations += 1;
+            if self.ws.len() < self.dims.n && self.add_forced(id) {
+                self.n_eq_active += 1;
+            } else if self.cons.slack(id, &self.x).abs() > self.primal_tol(id) {
+                return (QpStatus::Infeasible, iterations);
+            }
+        }
+        if self.warm_pending {
+            self.apply_warm_start(&mut iterations);
+        }
+        (self.dual_loop(&mut iterations), iterations)
+    }
+
+    /// Writes `x`, the multipliers (in the problem's own scaling and signs) and the active set.
+    fn write_solution(&self, out: &mut QpSolution) {
+        out.x.copy_from_slice(&self.x);
+        out.y_ineq.fill(0.0);
+        out.y_eq.fill(0.0);
+        out.z_box.fill(0.0);
+        out.active_ineq.fill(false);
+        out.active_box.fill(BoundState::Free);
+        for (pos, (&id, &lam)) in self.active.iter().zip(&self.lambda).enumerate() {
+            let c = self.cons.get(id);
+            let lam = if pos < self.n_eq_active {
+                lam
+            } else {
+                lam.max(0.0)
+            };
+            match c.origin {
+                Origin::Eq(i) => out.y_eq[i] = -lam * c.scale,
+                Origin::Ineq(i) => {
+                    out.y_ineq[i] = lam * c.scale;
+                    out.active_ineq[i] = true;
+                }
+                Origin::Lower(i) => {
+                    out.z_box[i] = -lam;
+                    out.active_box[i] = BoundState::Lower;
+                }
+                Origin::Upper(i) => {
+                    out.z_box[i] = lam;
+                    out.active_box[i] = BoundState::Upper;
+                }
+            }
+        }
+    }
+}
+
+impl QpSolver for ActiveSetSolver {
+    type Settings = ActiveSetSettings;
+    const NAME: &'static str = "active-set";
+
+    fn new(dims: QpDims, settings: ActiveSetSettings) -> Result<Self, QpError> {
+        settings.check()?;
+        let QpDims { n, m_ineq, m_eq } = dims;
+        Ok(Self {
+            dims,
+            settings,
+            hessian: Hessian::new(n),
+            cons: Constraints::new(n, m_ineq, m_eq),
+            ws: WorkingSet::new(n),
+            x: vec![0.0; n],
+            tmp: vec![0.0; n],
+            active: Vec::with_capacity(n),
+            lambda: Vec::with_capacity(n),
+            n_eq_active: 0,
+            is_active: vec![false; m_eq + m_ineq + 2 * n],
+            warm_ineq: vec![false; m_ineq],
+            warm_box: vec![BoundState::Free; n],
+            warm_pending: false,
+        })
+    }
+
+    fn dims(&self) -> QpDims {
+        self.dims
+    }
+
+    fn solve(&mut self, qp: &QpRef<'_>, out: &mut QpSolution) -> Result<QpInfo, QpError> {
+        check_problem(self.dims, qp)?;
+        check_solution(self.dims, out)?;
+        self.hessian.update(qp.p.as_slice(), Self::NAME)?;
+        let (mut status, iterations) = self.run(qp);
+        let finite = self.x.iter().chain(&self.lambda).all(|v| v.is_finite());
+        if !finite {
+            status = QpStatus::NumericalTrouble;
+            self.x.fill(0.0);
+            self.active.clear();
+            self.lambda.clear();
+        }
+        self.write_solution(out);
+        if status == QpStatus::Optimal && self.settings.warm_start {
+            self.warm_ineq.copy_from_slice(&out.active_ineq);
+            self.warm_box.copy_from_slice(&out.active_box);
+            self.warm_pending = true;
+        } else {
+            self.warm_pending = false;
+        }
+        Ok(QpInfo {
+            status,
+            iterations,
+            objective: qp.objective(&out.x),
+        })
+    }
+}
+
+impl WarmStart for ActiveSetSolver {
+    fn warm_start_from(&mut self, guess: &QpSolution) {
+        if guess.active_ineq.len() == self.dims.m_ineq && guess.active_box.len() == self.dims.n {
+            self.warm_ineq.copy_from_slice(&guess.active_ineq);
+            self.warm_box.copy_from_slice(&guess.active_box);
+            self.warm_pending = true;
+        }
+    }
+
+    fn reset_warm_start(&mut self) {
+        self.warm_pending = false;
+    }
+}
