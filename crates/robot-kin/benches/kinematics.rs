@@ -27,6 +27,18 @@ fn kinematics(c: &mut Criterion) {
     let camera_pose = cache.pose(camera.frame()).expect("own frame");
     let point = camera_pose * Point3::new(0.05, -0.03, 0.5);
 
+    // The parts, for profiling: the forward pass alone, the Jacobian query alone.
+    c.bench_function("panda_forward", |b| {
+        b.iter(|| chain.forward(black_box(&q), &mut cache).expect("valid q"))
+    });
+    c.bench_function("panda_tip_jacobian_query", |b| {
+        b.iter(|| {
+            cache
+                .jacobian(black_box(&tip), &mut jacobian)
+                .expect("6 x 7")
+        })
+    });
+
     c.bench_function("panda_fk_tip_and_jacobian", |b| {
         b.iter(|| {
             chain.forward(black_box(&q), &mut cache).expect("valid q");

@@ -3,7 +3,7 @@
 
 use nalgebra::{Dyn, IsometryMatrix3, Matrix, RawStorageMut, Vector3, U6};
 
-use crate::chain::{joint_motion, SerialChain, Step, MAX_COORDINATE};
+use crate::chain::{joint_frame, SerialChain, Step, MAX_COORDINATE};
 use crate::error::KinError;
 use crate::frame::Frame;
 
@@ -47,7 +47,7 @@ impl KinematicsCache {
     pub(crate) fn fill(&mut self, steps: &[Step], q: &[f64]) {
         let mut previous = IsometryMatrix3::identity();
         for ((frame, step), &qi) in self.joints.iter_mut().zip(steps).zip(q) {
-            *frame = joint_motion(&(previous * step.before), step.rotational, qi);
+            *frame = joint_frame(&previous, &step.before, step.rotational, qi);
             previous = *frame;
         }
         self.q.copy_from_slice(q);

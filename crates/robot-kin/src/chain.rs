@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use nalgebra::{IsometryMatrix3, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3};
 
 use crate::cache::KinematicsCache;
 use crate::error::{KinError, ModelError};
@@ -257,26 +257,52 @@ impl SerialChain {
     }
 }
 
-/// The motion of one joint applied to its internal frame: `before * Rz(q)` or `before * Tz(q)`,
-/// written out on the columns (no generic matrix product).
+/// The internal frame of a joint after its motion, from the previous joint's frame:
+/// `previous * before * Rz(q)` (rotational) or `previous * before * Tz(q)` (prismatic), with
+/// the products written out on column arrays (about twice as fast as composing nalgebra
+/// isometries here).
 #[inline(always)]
-pub(crate) fn joint_motion(
+pub(crate) fn joint_frame(
+    previous: &IsometryMatrix3<f64>,
     before: &IsometryMatrix3<f64>,
     rotational: bool,
     q: f64,
 ) -> IsometryMatrix3<f64> {
-    let mut frame = *before;
+    let a: [[f64; 3]; 3] = (*previous.rotation.matrix()).into();
+    let b: [[f64; 3]; 3] = (*before.rotation.matrix()).into();
+    let ta: [f64; 3] = previous.translation.vector.into();
+    let tb: [f64; 3] = before.translation.vector.into();
+    // a * v for a column vector v.
+    let apply = |v: [f64; 3]| -> [f64; 3] {
+        [
+            a[0][0] * v[0] + a[1][0] * v[1] + a[2][0] * v[2],
+            a[0][1] * v[0] + a[1][1] * v[1] + a[2][1] * v[2],
+            a[0][2] * v[0] + a[1][2] * v[1] + a[2][2] * v[2],
+        ]
+    };
+    let mut x = apply(b[0]);
+    let mut y = apply(b[1]);
+    let z = apply(b[2]);
+    let at = apply(tb);
+    let mut t = [at[0] + ta[0], at[1] + ta[1], at[2] + ta[2]];
     if rotational {
-        let (s, c) = q.sin_cos();
-        let m = before.rotation.matrix();
-        let x: Vector3<f64> = m.column(0).into();
-        let y: Vector3<f64> = m.column(1).into();
-        let r = frame.rotation.matrix_mut_unchecked();
-        r.set_column(0, &(x * c + y * s));
-        r.set_column(1, &(y * c - x * s));
+        let (s, c) = crate::trig::sin_cos(q);
+        let (x0, y0) = (x, y);
+        x = [
+            c * x0[0] + s * y0[0],
+            c * x0[1] + s * y0[1],
+            c * x0[2] + s * y0[2],
+        ];
+        y = [
+            c * y0[0] - s * x0[0],
+            c * y0[1] - s * x0[1],
+            c * y0[2] - s * x0[2],
+        ];
     } else {
-        let z: Vector3<f64> = before.rotation.matrix().column(2).into();
-        frame.translation.vector += z * q;
+        t = [t[0] + q * z[0], t[1] + q * z[1], t[2] + q * z[2]];
     }
-    frame
+    IsometryMatrix3::from_parts(
+        Translation3::from(t),
+        Rotation3::from_matrix_unchecked(Matrix3::from([x, y, z])),
+    )
 }

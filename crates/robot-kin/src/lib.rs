@@ -36,8 +36,10 @@
 //! * [`KinematicsCache::jacobian`]: the 6 x n geometric Jacobian of the frame's **origin**, rows
 //!   `(v, w)` in the **base frame's axes**: column `j` is `(z_j x (p - o_j), z_j)` for a
 //!   rotational joint with unit axis `z_j` through `o_j`, `(z_j, 0)` for a prismatic one, zero
-//!   for joints after the frame. This is the `J_m(x)` of the paper's task outputs
-//!   (MATH.md section 1, the paper's eq. 1) for the velocity-resolved arm `x = q`, `u = q'`.
+//!   for joints after the frame. Its rows are the task Jacobians `J(q)` of the paper's
+//!   Jacobian-based tasks, eq. (2) `sigma' = J(q) q'`, i.e. the `d sigma / d x` of the CBF
+//!   constraint eq. (6) for the velocity-resolved arm `x = q`, `u = q'` (MATH.md sections 1-2):
+//!   rows 0..3 for the end-effector position task `T_p` of the paper's section IV.
 //!
 //! # Camera (MATH.md section 7)
 //!
@@ -50,7 +52,8 @@
 //!       [  0   -1/Z   y/Z   1+y^2    -x*y      -x ]
 //! ```
 //!
-//! and [`Camera::image_jacobian`] the 2 x n `ds/dq = L_s blockdiag(R_cw, R_cw) J_c(q)`.
+//! and [`Camera::image_jacobian`] the 2 x n `ds/dq = L_s blockdiag(R_cw, R_cw) J_c(q)`, the
+//! Jacobian of the visual servoing task `T_s` of the paper's section IV (`sigma = s`).
 //!
 //! # Example
 //!
@@ -77,6 +80,7 @@ mod geometry;
 pub mod panda;
 mod spec;
 mod tree;
+mod trig;
 mod urdf;
 
 pub use cache::KinematicsCache;
