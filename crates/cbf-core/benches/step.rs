@@ -1,1 +1,95 @@
-fn main() {}
+//! Criterion bench of `Controller::step` for the paper's configuration (MATH.md section 8) with the
+//! kinematics stubbed by fixed Jacobians, so it measures task evaluation + QP assembly + solve:
+//! 7 joints, joint limits (safety, as bounds), a 3-D position task and a 2-D image-point task (soft,
+//! image above position, kappa = 10), plus a soft posture task (3 soft tasks).
+
+use cbf_core::{
+    AffineOutput, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget, JointLimits,
+    StateSelection, Tracking, VelocityResolved,
+};
+use criterion::{criterion_group, criterion_main, Criterion};
+use priority::{InsertionForm, Prioritization};
+use qp_backends::ActiveSetSolver;
+use std::hint::black_box;
+
+const Q_MIN: [f64; 7] = [
+    -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973,
+];
+const Q_MAX: [f64; 7] = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973];
+const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+
+/// `K` for image > position > posture (chain, kappa = 10), all inserted.
+struct Chain;
+
+impl Prioritization for Chain {
+    fn n_tasks(&self) -> usize {
+        3
+    }
+    fn n_rows(&self) -> usize {
+        2
+    }
+    fn k_at(&self, _t: f64, k: &mut [f64]) {
+        // Columns (position, image, posture). Row 0: image above position,
+        // delta_img - delta_pos / kappa <= 0; row 1: position above posture.
+        k.copy_from_slice(&[-0.1, 1.0, 0.0, 1.0, 0.0, -0.1]);
+    }
+    fn rho_at(&self, _t: f64, rho: &mut [f64]) {
+        rho.fill(1.0);
+    }
+    fn insertion_form(&self) -> InsertionForm {
+        InsertionForm::Inert
+    }
+}
+
+/// A deterministic, full-rank 'Jacobian' of `rows x 7`.
+fn jacobian(rows: usize, seed: f64) -> Vec<f64> {
+    (0..rows * 7)
+        .map(|i| ((i as f64 + 1.0) * seed).sin())
+        .collect()
+}
+
+fn controller() -> Controller<VelocityResolved, ActiveSetSolver, Chain> {
+    let gamma = ClassK::linear(1.0).unwrap();
+    let limits = JointLimits::new(Q_MIN, Q_MAX, 1.0, ClassK::linear(10.0).unwrap()).unwrap();
+    let position = CbfTask::soft(
+        AffineOutput::new(jacobian(3, 0.7), [0.3, 0.0, 0.5]).unwrap(),
+        Tracking::new(1.0, FixedTarget::new([0.5, 0.2, 0.4]).unwrap()).unwrap(),
+        gamma.clone(),
+    );
+    let image = CbfTask::soft(
+        AffineOutput::new(jacobian(2, 1.3), [0.0, 0.0]).unwrap(),
+        Tracking::new(1.0, FixedTarget::new([0.1, -0.05]).unwrap()).unwrap(),
+        gamma.clone(),
+    );
+    let posture = CbfTask::soft(
+        StateSelection::new([0, 1, 2, 3, 4, 5, 6]),
+        Tracking::new(0.1, FixedTarget::new(READY).unwrap()).unwrap(),
+        gamma,
+    );
+    ControllerBuilder::new(VelocityResolved::new(7))
+        .task("limits", limits)
+        .task("position", position)
+        .task("image", image)
+        .task("posture", posture)
+        .slack_weight(10.0)
+        .build::<ActiveSetSolver, _>(Chain, Default::default())
+        .unwrap()
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut ctl = controller();
+    let mut q = READY;
+    q[0] = 0.2;
+    q[3] = -2.0;
+    // Settle the warm start on the state's active set, as in a running control loop.
+    ctl.step(&q, 0.0).unwrap();
+    c.bench_function("step_paper_config_7dof_3soft", |b| {
+        b.iter(|| {
+            let info = ctl.step(black_box(&q), black_box(0.001)).unwrap();
+            black_box((info.iterations, ctl.u()[0]))
+        })
+    });
+}
+
+criterion_group!(benches, bench_step);
+criterion_main!(benches);

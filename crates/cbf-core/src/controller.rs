@@ -1,0 +1,717 @@
+//! The controller: tasks + `K(t)` + `rho(t)` turned into one QP per step (paper eq. 12 / 13) and
+//! solved by any [`QpSolver`].
+
+use std::ops::Range;
+use std::time::{Duration, Instant};
+
+use priority::{InsertionForm, Prioritization};
+use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart};
+
+use crate::error::{check_finite_eval, check_positive, ConfigError, EvalError, StepError};
+use crate::report::{FallbackReason, StepInfo, StepOutcome, TaskReport};
+use crate::system::{ControlAffine, Structure};
+use crate::task::{Criticality, Task, TaskRowsMut};
+use crate::well_formed::check_k;
+
+/// Relative tolerance under which a row counts as active (binding) in the diagnostics.
+const ACTIVE_TOLERANCE: f64 = 1e-7;
+
+/// Collects the system, the named tasks (in order) and the weights; [`ControllerBuilder::build`]
+/// then sizes every buffer and sets the solver up.
+pub struct ControllerBuilder<S> {
+    system: S,
+    names: Vec<String>,
+    tasks: Vec<Box<dyn Task<S>>>,
+    slack_weight: f64,
+    input_weights: Option<Vec<f64>>,
+    check_time: f64,
+}
+
+impl<S: ControlAffine> ControllerBuilder<S> {
+    /// Starts a controller for `system`, with slack weight `l = 1` and unit input weights.
+    pub fn new(system: S) -> Self {
+        Self {
+            system,
+            names: Vec::new(),
+            tasks: Vec::new(),
+            slack_weight: 1.0,
+            input_weights: None,
+            check_time: 0.0,
+        }
+    }
+
+    /// Appends a task named `name`. The soft tasks, in the order added, are the columns of `K`.
+    pub fn task(mut self, name: impl Into<String>, task: impl Task<S> + 'static) -> Self {
+        self.names.push(name.into());
+        self.tasks.push(Box::new(task));
+        self
+    }
+
+    /// Appends an already boxed task (for task lists built at run time).
+    pub fn boxed_task(mut self, name: impl Into<String>, task: Box<dyn Task<S>>) -> Self {
+        self.names.push(name.into());
+        self.tasks.push(task);
+        self
+    }
+
+    /// The slack weight `l > 0` of the cost `|u|_W^2 + l |delta|^2`.
+    pub fn slack_weight(mut self, l: f64) -> Self {
+        self.slack_weight = l;
+        self
+    }
+
+    /// A diagonal input weight `W` (length `n_u`, entries > 0) of the cost `u' W u + l |delta|^2`.
+    pub fn input_weights(mut self, w: impl Into<Vec<f64>>) -> Self {
+        self.input_weights = Some(w.into());
+        self
+    }
+
+    /// The time at which `K(t)` is checked for well-formedness when building (default 0 s).
+    pub fn check_k_at(mut self, t: f64) -> Self {
+        self.check_time = t;
+        self
+    }
+
+    /// Builds the controller: checks every task against the system, the prioritization against the
+    /// soft tasks (`n_tasks` equal, `K(t0)` well-formed), sizes all buffers and creates the solver.
+    ///
+    /// # Errors
+    /// Any [`ConfigError`]: empty or duplicate names, dimension mismatches, `l <= 0`, bad weights,
+    /// an ill-formed `K`, or the backend refusing its settings.
+    pub fn build<Q: QpSolver, P: Prioritization>(
+        mut self,
+        prioritization: P,
+        settings: Q::Settings,
+    ) -> Result<Controller<S, Q, P>, ConfigError> {
+        check_positive("slack weight l", self.slack_weight)?;
+        let n_x = self.system.state_dim();
+        let n_u = self.system.input_dim();
+        let kinematic = self.system.structure() == Structure::Kinematic;
+        if kinematic && n_x != n_u {
+            return Err(ConfigError::Dimension {
+                what: "kinematic system input dimension (= state dimension)",
+                expected: n_x,
+                got: n_u,
+            });
+        }
+        let input_weights = self.input_weights.take().unwrap_or_else(|| vec![1.0; n_u]);
+        if input_weights.len() != n_u {
+            return Err(ConfigError::Dimension {
+                what: "input weights",
+                expected: n_u,
+                got: input_weights.len(),
+            });
+        }
+        for &w in &input_weights {
+            check_positive("input weight", w)?;
+        }
+        self.check_names()?;
+
+        let mut layout = Vec::with_capacity(self.tasks.len());
+        let (mut n_rows, mut n_soft, mut n_dense) = (0, 0, 0);
+        let mut bound_rows = Vec::new();
+        for (task, name) in self.tasks.iter_mut().zip(&self.names) {
+            task.setup(&self.system).map_err(|e| ConfigError::Task {
+                task: name.clone(),
+                source: Box::new(e),
+            })?;
+            let count = task.n_rows();
+            if count == 0 {
+                return Err(ConfigError::NoRows { task: name.clone() });
+            }
+            let soft = (task.criticality() == Criticality::Soft).then(|| {
+                n_soft += 1;
+                n_soft - 1
+            });
+            let single = task
+                .single_state_rows()
+                .filter(|_| kinematic && soft.is_none());
+            let placement = match single {
+                Some(indices) => {
+                    if indices.len() != count {
+                        let source = Box::new(ConfigError::Dimension {
+                            what: "single-state row indices",
+                            expected: count,
+                            got: indices.len(),
+                        });
+                        return Err(ConfigError::Task {
+                            task: name.clone(),
+                            source,
+                        });
+                    }
+                    if let Some(&index) = indices.iter().find(|&&i| i >= n_x) {
+                        let source = Box::new(ConfigError::IndexOutOfRange {
+                            what: "single-state row index",
+                            index,
+                            size: n_x,
+                        });
+                        return Err(ConfigError::Task {
+                            task: name.clone(),
+                            source,
+                        });
+                    }
+                    bound_rows.extend(indices.iter().enumerate().map(|(r, &j)| (n_rows + r, j)));
+                    Placement::Bounds
+                }
+                None => {
+                    n_dense += count;
+                    Placement::Dense {
+                        first_qp_row: n_dense - count,
+                    }
+                }
+            };
+            layout.push(TaskLayout {
+                rows: n_rows..n_rows + count,
+                soft,
+                placement,
+            });
+            n_rows += count;
+        }
+
+        if prioritization.n_tasks() != n_soft {
+            return Err(ConfigError::PrioritizationTasks {
+                expected: n_soft,
+                got: prioritization.n_tasks(),
+            });
+        }
+        let n_k = prioritization.n_rows();
+        let mut k = vec![0.0; n_k * n_soft];
+        prioritization.k_at(self.check_time, &mut k);
+        check_k(&k, n_k, n_soft, self.check_time)?;
+
+        let n_z = n_u + n_soft;
+        let m = n_dense + n_k;
+        let dims = QpDims {
+            n: n_z,
+            m_ineq: m,
+            m_eq: 0,
+        };
+        let solver = Q::new(dims, settings)?;
+
+        let mut p = vec![0.0; n_z * n_z];
+        for (i, w) in input_weights
+            .iter()
+            .chain(std::iter::repeat_n(&self.slack_weight, n_soft))
+            .enumerate()
+        {
+            p[i * n_z + i] = 2.0 * w;
+        }
+        let mut g = vec![0.0; m * n_z];
+        for lay in &layout {
+            if let (Some(s), Placement::Dense { first_qp_row }) = (lay.soft, lay.placement) {
+                for r in 0..lay.rows.len() {
+                    g[(first_qp_row + r) * n_z + n_u + s] = -1.0;
+                }
+            }
+        }
+        let has_bounds = !bound_rows.is_empty();
+        let insertion = prioritization.insertion_form();
+        Ok(Controller {
+            system: self.system,
+            solver,
+            prioritization,
+            insertion,
+            names: self.names,
+            tasks: self.tasks,
+            layout,
+            bound_rows,
+            n_x,
+            n_u,
+            n_soft,
+            n_dense,
+            n_k,
+            kinematic,
+            f: vec![0.0; if kinematic { 0 } else { n_x }],
+            g_sys: vec![0.0; if kinematic { 0 } else { n_x * n_u }],
+            dh_dx: vec![0.0; if kinematic { 0 } else { n_rows * n_x }],
+            a: vec![0.0; n_rows * n_u],
+            b: vec![0.0; n_rows],
+            h: vec![0.0; n_rows],
+            dh_dt: vec![0.0; n_rows],
+            row_value: vec![0.0; n_rows],
+            active: vec![false; n_rows],
+            k,
+            rho: vec![1.0; n_soft],
+            row_rho: vec![1.0; n_rows],
+            p,
+            q: vec![0.0; n_z],
+            g,
+            h_qp: vec![0.0; m],
+            lb: vec![f64::NEG_INFINITY; if has_bounds { n_z } else { 0 }],
+            ub: vec![f64::INFINITY; if has_bounds { n_z } else { 0 }],
+            solution: QpSolution::new(dims),
+            u: vec![0.0; n_u],
+            delta: vec![0.0; n_soft],
+            warm: None,
+            warm_valid: false,
+        })
+    }
+
+    fn check_names(&self) -> Result<(), ConfigError> {
+        for (index, name) in self.names.iter().enumerate() {
+            if name.is_empty() {
+                return Err(ConfigError::EmptyTaskName { index });
+            }
+            if self.names[..index].contains(name) {
+                return Err(ConfigError::DuplicateTaskName { name: name.clone() });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Where a task's rows go in the QP.
+#[derive(Debug, Clone, Copy)]
+enum Placement {
+    /// General rows of `G z <= h`, starting at this QP row.
+    Dense { first_qp_row: usize },
+    /// Bounds on single inputs (safety rows on one variable of a kinematic system).
+    Bounds,
+}
+
+#[derive(Debug, Clone)]
+struct TaskLayout {
+    /// The task's rows in the controller's row buffers.
+    rows: Range<usize>,
+    /// Its slack index (soft tasks).
+    soft: Option<usize>,
+    placement: Placement,
+}
+
+/// Warm-start hooks, present when the backend implements [`WarmStart`].
+struct WarmHooks<Q> {
+    from: fn(&mut Q, &QpSolution),
+    reset: fn(&mut Q),
+}
+
+/// The multi-task CBF controller (paper eq. 12 / 13, MATH.md sections 2 to 6).
+///
+/// Each [`Controller::step`] builds, for `z = (u, delta)` (`delta` one slack per soft task, in
+/// task order):
+///
+/// ```text
+/// minimize    u' W u + l |delta|^2
+/// subject to  a_r . u + delta_m >= rho_m b_r          soft task m, row r (InsertionForm::Paper)
+///             rho_m a_r . u + delta_m >= rho_m b_r    soft task m, row r (InsertionForm::Inert)
+///             a_r . u >= b_r                          safety rows (single-variable ones as bounds)
+///             K(t) delta <= 0
+/// ```
+///
+/// with `a_r = dh_r/dx g`, `b_r = -(dh_r/dt + dh_r/dx f + gamma(h_r))`. Every buffer is sized by
+/// the builder; `step` does not allocate.
+///
+/// **When the QP fails** (the backend returns an error or a status other than `Optimal`, the solution
+/// is not finite, or the safety bounds contradict each other), `step` still returns `Ok`: the
+/// command is the system's [`ControlAffine::fallback_input`] (zero velocity for the kinematic
+/// system), all slacks read 0, and [`StepInfo::outcome`] says [`StepOutcome::Fallback`] with the
+/// reason. The command is never NaN. `Err` is reserved for bad input (wrong-size or non-finite
+/// state or time, a task that cannot be evaluated, non-finite `K` / `rho`).
+pub struct Controller<S, Q, P> {
+    system: S,
+    solver: Q,
+    prioritization: P,
+    insertion: InsertionForm,
+    names: Vec<String>,
+    tasks: Vec<Box<dyn Task<S>>>,
+    layout: Vec<TaskLayout>,
+    /// `(row, input index)` of every row passed as a bound.
+    bound_rows: Vec<(usize, usize)>,
+    n_x: usize,
+    n_u: usize,
+    n_soft: usize,
+    n_dense: usize,
+    n_k: usize,
+    kinematic: bool,
+    f: Vec<f64>,
+    g_sys: Vec<f64>,
+    dh_dx: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    h: Vec<f64>,
+    dh_dt: Vec<f64>,
+    row_value: Vec<f64>,
+    active: Vec<bool>,
+    k: Vec<f64>,
+    rho: Vec<f64>,
+    row_rho: Vec<f64>,
+    p: Vec<f64>,
+    q: Vec<f64>,
+    g: Vec<f64>,
+    h_qp: Vec<f64>,
+    lb: Vec<f64>,
+    ub: Vec<f64>,
+    solution: QpSolution,
+    u: Vec<f64>,
+    delta: Vec<f64>,
+    warm: Option<WarmHooks<Q>>,
+    warm_valid: bool,
+}
+
+impl<S, Q: WarmStart, P> Controller<S, Q, P> {
+    /// Warm-starts every solve from the previous step's active set (after a failed step the next
+    /// solve starts cold). Available when the backend implements [`WarmStart`].
+    pub fn enable_warm_start(&mut self) {
+        self.warm = Some(WarmHooks {
+            from: |q, s| q.warm_start_from(s),
+            reset: |q| q.reset_warm_start(),
+        });
+    }
+}
+
+impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
+    /// One control step at state `x` (length `n_x`) and time `t` (s): evaluates every task, builds
+    /// the QP, solves it and fills `u`, the slacks and the per-task diagnostics.
+    ///
+    /// # Errors
+    /// [`StepError`] for bad input; solver trouble is *not* an error (see the type's docs).
+    pub fn step(&mut self, x: &[f64], t: f64) -> Result<StepInfo, StepError> {
+        self.check_input(x, t)?;
+        self.system.prepare(x).map_err(StepError::System)?;
+        if !self.kinematic {
+            self.system.drift(x, &mut self.f);
+            self.system.input_matrix(x, &mut self.g_sys);
+            check_finite_eval("drift f(x)", &self.f).map_err(StepError::System)?;
+            check_finite_eval("input matrix g(x)", &self.g_sys).map_err(StepError::System)?;
+        }
+        self.read_prioritization(t)?;
+        for i in 0..self.tasks.len() {
+            self.evaluate_task(i, x, t)
+                .map_err(|source| StepError::Task {
+                    task: self.names[i].clone(),
+                    source,
+                })?;
+        }
+        if let Err(reason) = self.fill_qp() {
+            self.fallback(x);
+            return Ok(self.finish(StepOutcome::Fallback(reason), 0, Duration::ZERO));
+        }
+        let started = Instant::now();
+        let result = self.solve();
+        let solve_time = started.elapsed();
+        let (outcome, iterations) = match result {
+            Ok(info)
+                if info.status == QpStatus::Optimal
+                    && self.solution.x.iter().all(|v| v.is_finite()) =>
+            {
+                self.u.copy_from_slice(&self.solution.x[..self.n_u]);
+                self.delta.copy_from_slice(&self.solution.x[self.n_u..]);
+                self.warm_valid = true;
+                (StepOutcome::Solved, info.iterations)
+            }
+            Ok(info) => {
+                self.fallback(x);
+                let reason = if info.status == QpStatus::Optimal {
+                    FallbackReason::NonFiniteSolution
+                } else {
+                    FallbackReason::Status(info.status)
+                };
+                (StepOutcome::Fallback(reason), info.iterations)
+            }
+            Err(e) => {
+                self.fallback(x);
+                (StepOutcome::Fallback(FallbackReason::Solver(e)), 0)
+            }
+        };
+        Ok(self.finish(outcome, iterations, solve_time))
+    }
+
+    fn check_input(&self, x: &[f64], t: f64) -> Result<(), StepError> {
+        if x.len() != self.n_x {
+            return Err(StepError::StateDimension {
+                expected: self.n_x,
+                got: x.len(),
+            });
+        }
+        if let Some(index) = x.iter().position(|v| !v.is_finite()) {
+            return Err(StepError::NonFiniteState {
+                index,
+                value: x[index],
+            });
+        }
+        if !t.is_finite() {
+            return Err(StepError::NonFiniteTime { t });
+        }
+        Ok(())
+    }
+
+    fn read_prioritization(&mut self, t: f64) -> Result<(), StepError> {
+        self.prioritization.k_at(t, &mut self.k);
+        self.prioritization.rho_at(t, &mut self.rho);
+        for (what, values) in [("K", &self.k), ("rho", &self.rho)] {
+            if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                return Err(StepError::NonFinitePriority {
+                    what,
+                    index,
+                    t,
+                    value: values[index],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Evaluates task `i` and forms its rows `a_r`, `b_r`.
+    fn evaluate_task(&mut self, i: usize, x: &[f64], t: f64) -> Result<(), EvalError> {
+        let rows = self.layout[i].rows.clone();
+        let (n_x, n_u) = (self.n_x, self.n_u);
+        let dh_dx = if self.kinematic {
+            &mut self.a[rows.start * n_u..rows.end * n_u]
+        } else {
+            &mut self.dh_dx[rows.start * n_x..rows.end * n_x]
+        };
+        let out = TaskRowsMut {
+            h: &mut self.h[rows.clone()],
+            dh_dx,
+            dh_dt: &mut self.dh_dt[rows.clone()],
+        };
+        self.tasks[i].evaluate(&self.system, x, t, out)?;
+        check_finite_eval("h", &self.h[rows.clone()])?;
+        check_finite_eval("dh/dt", &self.dh_dt[rows.clone()])?;
+        if self.kinematic {
+            check_finite_eval("dh/dx", &self.a[rows.start * n_u..rows.end * n_u])?;
+        } else {
+            check_finite_eval("dh/dx", &self.dh_dx[rows.start * n_x..rows.end * n_x])?;
+        }
+        let rho = self.layout[i].soft.map_or(1.0, |s| self.rho[s]);
+        let gamma = self.tasks[i].class_k();
+        for r in rows {
+            let mut drift = 0.0;
+            if !self.kinematic {
+                let dh = &self.dh_dx[r * n_x..(r + 1) * n_x];
+                let a = &mut self.a[r * n_u..(r + 1) * n_u];
+                a.fill(0.0);
+                for (k, &d) in dh.iter().enumerate() {
+                    if d != 0.0 {
+                        drift += d * self.f[k];
+                        for (aj, &gj) in a.iter_mut().zip(&self.g_sys[k * n_u..(k + 1) * n_u]) {
+                            *aj += d * gj;
+                        }
+                    }
+                }
+            }
+            let b = -(self.dh_dt[r] + drift + gamma.eval(self.h[r]));
+            if !b.is_finite() {
+                return Err(EvalError::NonFinite {
+                    what: "row right-hand side b",
+                    index: r,
+                    value: b,
+                });
+            }
+            self.b[r] = b;
+            self.row_rho[r] = rho;
+        }
+        Ok(())
+    }
+
+    /// Writes `G`, `h`, `lb`, `ub` from the rows. Fails when the safety bounds contradict each other.
+    fn fill_qp(&mut self) -> Result<(), FallbackReason> {
+        let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
+        let inert = self.insertion == InsertionForm::Inert;
+        for lay in &self.layout {
+            let Placement::Dense { first_qp_row } = lay.placement else {
+                continue;
+            };
+            for (j, r) in lay.rows.clone().enumerate() {
+                let qp_row = first_qp_row + j;
+                let rho = self.row_rho[r];
+                let scale = if lay.soft.is_some() && inert {
+                    rho
+                } else {
+                    1.0
+                };
+                for (gz, &a) in self.g[qp_row * n_z..qp_row * n_z + n_u]
+                    .iter_mut()
+                    .zip(&self.a[r * n_u..(r + 1) * n_u])
+                {
+                    *gz = -scale * a;
+                }
+                self.h_qp[qp_row] = -rho * self.b[r];
+            }
+        }
+        for row in 0..self.n_k {
+            let qp_row = self.n_dense + row;
+            self.g[qp_row * n_z + n_u..(qp_row + 1) * n_z]
+                .copy_from_slice(&self.k[row * self.n_soft..(row + 1) * self.n_soft]);
+            self.h_qp[qp_row] = 0.0;
+        }
+        if self.bound_rows.is_empty() {
+            return Ok(());
+        }
+        self.lb[..n_u].fill(f64::NEG_INFINITY);
+        self.ub[..n_u].fill(f64::INFINITY);
+        for &(r, j) in &self.bound_rows {
+            let (c, b) = (self.a[r * n_u + j], self.b[r]);
+            if c > 0.0 {
+                self.lb[j] = self.lb[j].max(b / c);
+            } else if c < 0.0 {
+                self.ub[j] = self.ub[j].min(b / c);
+            } else if b > 0.0 {
+                return Err(FallbackReason::InfeasibleSafetyBound { input: j });
+            }
+        }
+        match (0..n_u).find(|&j| self.lb[j] > self.ub[j]) {
+            Some(input) => Err(FallbackReason::InfeasibleSafetyBound { input }),
+            None => Ok(()),
+        }
+    }
+
+    fn solve(&mut self) -> Result<qp_backends::QpInfo, QpError> {
+        let n_z = self.n_u + self.n_soft;
+        let m = self.n_dense + self.n_k;
+        let has_bounds = !self.bound_rows.is_empty();
+        let qp = QpRef {
+            p: RowMajor::new("P", &self.p, n_z, n_z)?,
+            q: &self.q,
+            g: RowMajor::new("G", &self.g, m, n_z)?,
+            h: &self.h_qp,
+            a: RowMajor::empty(n_z),
+            b: &[],
+            lb: has_bounds.then_some(&self.lb[..]),
+            ub: has_bounds.then_some(&self.ub[..]),
+        };
+        if let Some(hooks) = &self.warm {
+            if self.warm_valid {
+                (hooks.from)(&mut self.solver, &self.solution);
+            } else {
+                (hooks.reset)(&mut self.solver);
+            }
+        }
+        self.solver.solve(&qp, &mut self.solution)
+    }
+
+    fn fallback(&mut self, x: &[f64]) {
+        self.system.fallback_input(x, &mut self.u);
+        if self.u.iter().any(|v| !v.is_finite()) {
+            self.u.fill(0.0);
+        }
+        self.delta.fill(0.0);
+        self.warm_valid = false;
+    }
+
+    /// Fills the row diagnostics from `u` and `delta`.
+    fn finish(&mut self, outcome: StepOutcome, iterations: u32, solve_time: Duration) -> StepInfo {
+        let inert = self.insertion == InsertionForm::Inert;
+        let n_u = self.n_u;
+        for lay in &self.layout {
+            let delta = lay.soft.map_or(0.0, |s| self.delta[s]);
+            for r in lay.rows.clone() {
+                let au: f64 = self.a[r * n_u..(r + 1) * n_u]
+                    .iter()
+                    .zip(&self.u)
+                    .map(|(a, u)| a * u)
+                    .sum();
+                let rho = self.row_rho[r];
+                self.row_value[r] = au - self.b[r];
+                let scale = if lay.soft.is_some() && inert {
+                    rho
+                } else {
+                    1.0
+                };
+                let rhs = if lay.soft.is_some() {
+                    rho * self.b[r]
+                } else {
+                    self.b[r]
+                };
+                let slack_margin = scale * au + delta - rhs;
+                self.active[r] = slack_margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
+            }
+        }
+        StepInfo {
+            outcome,
+            iterations,
+            solve_time,
+        }
+    }
+
+    /// The command `u` of the last step (length `n_u`; the fallback after a failed step). Never NaN.
+    pub fn u(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// The slacks `delta` of the last step, one per soft task in task order (0 after a fallback).
+    pub fn slacks(&self) -> &[f64] {
+        &self.delta
+    }
+
+    /// Number of tasks.
+    pub fn n_tasks(&self) -> usize {
+        self.tasks.len()
+    }
+
+    /// Input dimension `n_u` (the first `n_u` QP variables are `u`, then the slacks).
+    pub fn n_u(&self) -> usize {
+        self.n_u
+    }
+
+    /// State dimension `n_x`.
+    pub fn n_x(&self) -> usize {
+        self.n_x
+    }
+
+    /// Task names, in the order given.
+    pub fn task_names(&self) -> impl ExactSizeIterator<Item = &str> + '_ {
+        self.names.iter().map(String::as_str)
+    }
+
+    /// Index of the task named `name`.
+    pub fn task_index(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// Diagnostics of task `i` at the last step (`None` if `i >= n_tasks()`).
+    pub fn report(&self, i: usize) -> Option<TaskReport<'_>> {
+        let lay = self.layout.get(i)?;
+        let rows = lay.rows.clone();
+        Some(TaskReport {
+            name: &self.names[i],
+            criticality: if lay.soft.is_some() {
+                Criticality::Soft
+            } else {
+                Criticality::Safety
+            },
+            slack_index: lay.soft,
+            h: &self.h[rows.clone()],
+            row_value: &self.row_value[rows.clone()],
+            active: &self.active[rows],
+            delta: lay.soft.map_or(0.0, |s| self.delta[s]),
+            rho: lay.soft.map_or(1.0, |s| self.rho[s]),
+        })
+    }
+
+    /// Diagnostics of every task, in order.
+    pub fn reports(&self) -> impl ExactSizeIterator<Item = TaskReport<'_>> + '_ {
+        (0..self.tasks.len()).map(|i| self.report(i).expect("index in range"))
+    }
+
+    /// The QP assembled at the last step (for logging, or to hand to another backend).
+    pub fn last_qp(&self) -> QpRef<'_> {
+        let n_z = self.n_u + self.n_soft;
+        let m = self.n_dense + self.n_k;
+        let has_bounds = !self.bound_rows.is_empty();
+        QpRef {
+            p: RowMajor::new("P", &self.p, n_z, n_z).expect("sized at build"),
+            q: &self.q,
+            g: RowMajor::new("G", &self.g, m, n_z).expect("sized at build"),
+            h: &self.h_qp,
+            a: RowMajor::empty(n_z),
+            b: &[],
+            lb: has_bounds.then_some(&self.lb[..]),
+            ub: has_bounds.then_some(&self.ub[..]),
+        }
+    }
+
+    /// The backend's raw solution of the last solve (`x = (u, delta)`, multipliers, active set).
+    pub fn last_solution(&self) -> &QpSolution {
+        &self.solution
+    }
+
+    /// The system (for example to read its kinematics cache after a step).
+    pub fn system(&self) -> &S {
+        &self.system
+    }
+
+    /// The prioritization.
+    pub fn prioritization(&self) -> &P {
+        &self.prioritization
+    }
+}

@@ -1,0 +1,225 @@
+//! Typed errors: [`ConfigError`] when a controller or task is set up, [`EvalError`] when a system
+//! or task cannot be evaluated at a state, [`StepError`] when a control step cannot be taken.
+
+use qp_backends::QpError;
+use thiserror::Error;
+
+/// A parameter, dimension or prioritization that cannot make a valid controller or task.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// Two sizes that must agree do not.
+    #[error("{what}: expected {expected}, got {got}")]
+    Dimension {
+        /// Which quantity (for example `"tracking target length"`).
+        what: &'static str,
+        /// The size required.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+    /// A parameter is NaN or infinite.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Which parameter.
+        what: &'static str,
+        /// Index within it (0 for a scalar).
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// A parameter that must be strictly positive is not (for example `gamma_T <= 0`, `l <= 0`).
+    #[error("{what} must be > 0, got {value}")]
+    NotPositive {
+        /// Which parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// An interval whose lower end is not below its upper end.
+    #[error("{what}[{index}]: lower end {lower} is not below upper end {upper}")]
+    EmptyInterval {
+        /// Which interval (for example `"joint limits"`).
+        what: &'static str,
+        /// Component index.
+        index: usize,
+        /// The lower end.
+        lower: f64,
+        /// The upper end.
+        upper: f64,
+    },
+    /// An index (into the state, for example) is out of range.
+    #[error("{what}: index {index} is out of range (size {size})")]
+    IndexOutOfRange {
+        /// What is indexed.
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// The size of the indexed object.
+        size: usize,
+    },
+    /// A user-supplied class-K function is not one: `gamma(0) != 0` or not increasing through 0.
+    #[error("the custom class-K function is not extended class-K: gamma({at}) = {value}")]
+    NotClassK {
+        /// The argument that exposed it.
+        at: f64,
+        /// `gamma(at)`.
+        value: f64,
+    },
+    /// Two tasks share a name.
+    #[error("two tasks are named '{name}'")]
+    DuplicateTaskName {
+        /// The name.
+        name: String,
+    },
+    /// A task name is empty.
+    #[error("task #{index} has an empty name")]
+    EmptyTaskName {
+        /// Position of the task in the order given.
+        index: usize,
+    },
+    /// A task contributes no rows.
+    #[error("task '{task}' contributes no rows")]
+    NoRows {
+        /// The task's name.
+        task: String,
+    },
+    /// A task does not fit the system (its Jacobian has another number of columns, ...).
+    #[error("task '{task}': {source}")]
+    Task {
+        /// The task's name.
+        task: String,
+        /// What is wrong with it.
+        #[source]
+        source: Box<ConfigError>,
+    },
+    /// The prioritization's `K` has another number of columns than there are soft tasks.
+    #[error("the prioritization ranks {got} soft tasks but the controller has {expected}")]
+    PrioritizationTasks {
+        /// Number of soft tasks configured.
+        expected: usize,
+        /// `Prioritization::n_tasks()`.
+        got: usize,
+    },
+    /// `K(t)` admits no `d > 0` with `K d <= 0`: the QP could be infeasible (MATH.md section 4).
+    #[error("K({t}) is not well-formed (no d > 0 with K d <= 0): {source}")]
+    IllFormedK {
+        /// The time at which `K` was checked.
+        t: f64,
+        /// The priority crate's verdict (which rows conflict).
+        #[source]
+        source: priority::PriorityError,
+    },
+    /// The QP backend refused its setup.
+    #[error("QP backend: {0}")]
+    Solver(#[from] QpError),
+}
+
+/// A system or task cannot be evaluated at the given state and time.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum EvalError {
+    /// A computed quantity is NaN or infinite.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Which quantity (for example `"tracking target"`).
+        what: &'static str,
+        /// Index within it.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// Kinematics failed (for example the observed point is not in front of the camera).
+    #[cfg(feature = "robot")]
+    #[error("kinematics: {0}")]
+    Kinematics(#[from] robot_kin::KinError),
+    /// The kinematics cache was read before `prepare` filled it.
+    #[error("the system's kinematics were read before prepare(x) was called")]
+    NotPrepared,
+}
+
+/// A control step that could not be taken; no command was produced.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum StepError {
+    /// The state has the wrong length.
+    #[error("state: expected {expected} entries, got {got}")]
+    StateDimension {
+        /// The system's state dimension.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A state entry is NaN or infinite.
+    #[error("state[{index}] is not finite ({value})")]
+    NonFiniteState {
+        /// Index of the entry.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// The time is NaN or infinite.
+    #[error("time t = {t} is not finite")]
+    NonFiniteTime {
+        /// The time given.
+        t: f64,
+    },
+    /// The system (its `prepare`, drift or input matrix) failed or produced non-finite numbers.
+    #[error("system: {0}")]
+    System(EvalError),
+    /// A task failed or produced non-finite numbers.
+    #[error("task '{task}': {source}")]
+    Task {
+        /// The task's name.
+        task: String,
+        /// What went wrong.
+        #[source]
+        source: EvalError,
+    },
+    /// The prioritization produced a non-finite entry of `K(t)` or `rho(t)`.
+    #[error("prioritization: {what}[{index}] at t = {t} is not finite ({value})")]
+    NonFinitePriority {
+        /// `"K"` or `"rho"`.
+        what: &'static str,
+        /// Row-major index of the entry.
+        index: usize,
+        /// The time.
+        t: f64,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// Checks that every entry of `values` is finite.
+pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), ConfigError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(ConfigError::NonFinite {
+            what,
+            index,
+            value: values[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn check_positive(what: &'static str, value: f64) -> Result<(), ConfigError> {
+    check_finite(what, &[value])?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::NotPositive { what, value })
+    }
+}
+
+/// Checks that every entry of `values` is finite, for data computed at step time.
+pub(crate) fn check_finite_eval(what: &'static str, values: &[f64]) -> Result<(), EvalError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(EvalError::NonFinite {
+            what,
+            index,
+            value: values[index],
+        }),
+        None => Ok(()),
+    }
+}

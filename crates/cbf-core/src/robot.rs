@@ -1,0 +1,208 @@
+//! The robot adapter (feature `robot`): the one place where robot-kin's frames and cameras become
+//! task outputs.
+//!
+//! [`RobotSystem`] is the velocity-resolved arm (`x = q` in rad / m, `u = q'`, `f = 0`, `g = I`)
+//! of a [`SerialChain`]. Its [`ControlAffine::prepare`] runs forward kinematics **once per step**
+//! into a [`KinematicsCache`]; every robot output below reads that cache, so all tasks of a step
+//! share one FK evaluation.
+//!
+//! * [`FramePosition`]: `sigma = p(q)`, a frame's origin in the **base frame** (m), with
+//!   `J` = the linear rows of the geometric Jacobian (base axes), 3 x n.
+//! * [`PointFeature`]: `sigma = s = (X/Z, Y/Z)`, the normalised image coordinates of a static
+//!   world point (base frame, m) seen by a [`Camera`], with the image Jacobian
+//!   `ds/dq = L_s blockdiag(R_cw, R_cw) J_c` (MATH.md section 7), 2 x n. A point at or behind the
+//!   camera plane is an [`EvalError::Kinematics`] error at step time.
+//! * [`joint_limits`]: the joint-limit task from the chain's URDF limits.
+
+use nalgebra::{Matrix2xX, Matrix6xX, Point3};
+use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
+
+use crate::class_k::ClassK;
+use crate::error::{check_finite, ConfigError, EvalError};
+use crate::joint_limits::JointLimits;
+use crate::output::Output;
+use crate::system::{ControlAffine, Structure};
+
+/// A serial-chain arm under velocity control, with its per-step kinematics cache.
+#[derive(Debug, Clone)]
+pub struct RobotSystem {
+    chain: SerialChain,
+    cache: KinematicsCache,
+    prepared: bool,
+}
+
+impl RobotSystem {
+    /// The velocity-resolved system of `chain` (allocates its cache).
+    pub fn new(chain: SerialChain) -> Self {
+        let cache = KinematicsCache::new(&chain);
+        Self {
+            chain,
+            cache,
+            prepared: false,
+        }
+    }
+
+    /// The Franka Emika Panda, base `panda_link0`, tip `panda_link8` (robot-kin's built-in model).
+    pub fn panda() -> Self {
+        Self::new(SerialChain::panda())
+    }
+
+    /// The chain.
+    pub fn chain(&self) -> &SerialChain {
+        &self.chain
+    }
+
+    /// The kinematics of the last `prepare(q)`.
+    ///
+    /// # Errors
+    /// [`EvalError::NotPrepared`] before the first successful `prepare`.
+    pub fn kinematics(&self) -> Result<&KinematicsCache, EvalError> {
+        if self.prepared {
+            Ok(&self.cache)
+        } else {
+            Err(EvalError::NotPrepared)
+        }
+    }
+}
+
+impl ControlAffine for RobotSystem {
+    fn state_dim(&self) -> usize {
+        self.chain.dof()
+    }
+    fn input_dim(&self) -> usize {
+        self.chain.dof()
+    }
+    fn structure(&self) -> Structure {
+        Structure::Kinematic
+    }
+    fn prepare(&mut self, x: &[f64]) -> Result<(), EvalError> {
+        self.prepared = false;
+        self.chain.forward(x, &mut self.cache)?;
+        self.prepared = true;
+        Ok(())
+    }
+    fn drift(&self, _x: &[f64], f: &mut [f64]) {
+        f.fill(0.0);
+    }
+    fn input_matrix(&self, _x: &[f64], g: &mut [f64]) {
+        let n = self.chain.dof();
+        g.fill(0.0);
+        for i in 0..n {
+            g[i * n + i] = 1.0;
+        }
+    }
+}
+
+/// The joint-limit task of `chain` (its URDF lower / upper limits, rad or m), safety-critical:
+/// `h_i = gamma_T (q_max_i - q_i)(q_i - q_min_i)`.
+///
+/// # Errors
+/// As [`JointLimits::new`] (for example `gamma_t <= 0`).
+pub fn joint_limits(
+    chain: &SerialChain,
+    gamma_t: f64,
+    gamma: ClassK,
+) -> Result<JointLimits, ConfigError> {
+    JointLimits::new(chain.lower_limits(), chain.upper_limits(), gamma_t, gamma)
+}
+
+/// The position of a frame's origin in the base frame (m), `J` the linear rows of its geometric
+/// Jacobian (base axes).
+#[derive(Debug, Clone)]
+pub struct FramePosition {
+    frame: Frame,
+    jacobian: Matrix6xX<f64>,
+}
+
+impl FramePosition {
+    /// The origin of `frame` (for example `chain.tip_frame()`, the flange).
+    pub fn new(frame: Frame) -> Self {
+        Self {
+            frame,
+            jacobian: Matrix6xX::zeros(0),
+        }
+    }
+}
+
+impl Output<RobotSystem> for FramePosition {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
+        self.jacobian = Matrix6xX::zeros(system.chain.dof());
+        Ok(())
+    }
+    fn evaluate(
+        &mut self,
+        system: &RobotSystem,
+        _x: &[f64],
+        sigma: &mut [f64],
+        jacobian: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let cache = system.kinematics()?;
+        let pose = cache.pose(&self.frame)?;
+        sigma.copy_from_slice(pose.translation.vector.as_slice());
+        cache.jacobian(&self.frame, &mut self.jacobian)?;
+        let n = self.jacobian.ncols();
+        for r in 0..3 {
+            for (j, out) in jacobian[r * n..(r + 1) * n].iter_mut().enumerate() {
+                *out = self.jacobian[(r, j)];
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The normalised image coordinates `s = (X/Z, Y/Z)` of a static world point seen by a camera
+/// on the chain, with the 2 x n image Jacobian.
+#[derive(Debug, Clone)]
+pub struct PointFeature {
+    camera: Camera,
+    point: Point3<f64>,
+    jacobian: Matrix2xX<f64>,
+}
+
+impl PointFeature {
+    /// The world point `point` (base frame, m) seen by `camera`.
+    ///
+    /// # Errors
+    /// [`ConfigError::NonFinite`] for a NaN or infinite coordinate.
+    pub fn new(camera: Camera, point: [f64; 3]) -> Result<Self, ConfigError> {
+        check_finite("observed world point", &point)?;
+        Ok(Self {
+            camera,
+            point: Point3::from(point),
+            jacobian: Matrix2xX::zeros(0),
+        })
+    }
+}
+
+impl Output<RobotSystem> for PointFeature {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
+        self.jacobian = Matrix2xX::zeros(system.chain.dof());
+        Ok(())
+    }
+    fn evaluate(
+        &mut self,
+        system: &RobotSystem,
+        _x: &[f64],
+        sigma: &mut [f64],
+        jacobian: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let cache = system.kinematics()?;
+        let projection = self
+            .camera
+            .image_jacobian(cache, &self.point, &mut self.jacobian)?;
+        sigma.copy_from_slice(projection.normalized.as_slice());
+        let n = self.jacobian.ncols();
+        for r in 0..2 {
+            for (j, out) in jacobian[r * n..(r + 1) * n].iter_mut().enumerate() {
+                *out = self.jacobian[(r, j)];
+            }
+        }
+        Ok(())
+    }
+}

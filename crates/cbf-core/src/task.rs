@@ -1,0 +1,62 @@
+//! The task interface: a task writes `h`, `dh/dx` and `dh/dt` for its rows; the controller turns
+//! them into QP rows (MATH.md section 2). Tasks never build the QP themselves.
+
+use crate::class_k::ClassK;
+use crate::error::{ConfigError, EvalError};
+
+/// Whether a task may be relaxed (MATH.md section 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Criticality {
+    /// Safety-critical: no slack variable; its rows `a . u >= b` always hold (or the step falls back).
+    Safety,
+    /// Relaxed by one slack `delta` shared by all its rows, ranked by the prioritization `K delta <= 0`.
+    Soft,
+}
+
+/// Where a task writes its rows at one step. Row `r` of the task occupies `h[r]`, `dh_dt[r]` and
+/// `dh_dx[r * n_x .. (r + 1) * n_x]` (row-major, `n_x` the system's state dimension).
+#[derive(Debug)]
+pub struct TaskRowsMut<'a> {
+    /// `h_r(sigma(x), t)` per row (units of the task's `h`).
+    pub h: &'a mut [f64],
+    /// `dh_r/dx = dh_r/dsigma * J` per row, row-major `n_rows x n_x`.
+    pub dh_dx: &'a mut [f64],
+    /// `dh_r/dt` (explicit time dependence, units of `h` per second).
+    pub dh_dt: &'a mut [f64],
+}
+
+/// A task as the controller sees it: a fixed number of CBF rows evaluated at `(x, t)`.
+///
+/// `S` is the system type, so a task can read the system's per-step cache (for example forward
+/// kinematics filled by [`crate::ControlAffine::prepare`]). `evaluate` must not allocate.
+pub trait Task<S: ?Sized> {
+    /// Number of CBF rows the task contributes (constant).
+    fn n_rows(&self) -> usize;
+    /// Safety-critical or soft.
+    fn criticality(&self) -> Criticality;
+    /// The class-K function `gamma` applied to every row's `h`.
+    fn class_k(&self) -> &ClassK;
+    /// Called once when the controller is configured: check the task fits `system` (dimensions,
+    /// indices) and size any scratch buffers. Allocation is allowed here.
+    ///
+    /// # Errors
+    /// A mismatch between the task and the system.
+    fn setup(&mut self, system: &S) -> Result<(), ConfigError>;
+    /// If row `r`'s `dh/dx` is nonzero only at state index `rows[r]`, those indices. For a
+    /// kinematic system a safety task with this structure is passed to the QP as variable bounds
+    /// (faster and better conditioned than general rows). Default: `None` (dense rows).
+    fn single_state_rows(&self) -> Option<&[usize]> {
+        None
+    }
+    /// Writes `h`, `dh/dx` and `dh/dt` of every row at state `x` (finite, length `n_x`), time `t` (s).
+    ///
+    /// # Errors
+    /// The task cannot be evaluated there (a point behind the camera, a non-finite target, ...).
+    fn evaluate(
+        &mut self,
+        system: &S,
+        x: &[f64],
+        t: f64,
+        rows: TaskRowsMut<'_>,
+    ) -> Result<(), EvalError>;
+}

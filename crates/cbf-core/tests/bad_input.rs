@@ -1,0 +1,361 @@
+//! Bad input gives typed errors (configuration time where possible, step time otherwise); solver
+//! trouble gives the documented fallback; degenerate rows give no NaN and no spurious slack.
+
+mod common;
+
+use cbf_core::{
+    BoxSet, CbfTask, ClassK, ConfigError, ControlAffine, ControllerBuilder, EvalError,
+    FallbackReason, FixedTarget, FnTarget, JointLimits, StateSelection, StepError, StepOutcome,
+    Structure, Tracking, VelocityResolved,
+};
+use common::{track, ConstPriority};
+use priority::{InsertionForm, Prioritization};
+use qp_backends::{ActiveSetSolver, QpStatus};
+
+type Result<T> = std::result::Result<T, ConfigError>;
+
+fn one_task(n: usize) -> ControllerBuilder<VelocityResolved> {
+    ControllerBuilder::new(VelocityResolved::new(n)).task("reach", track(&[0], &[1.0], 1.0, 1.0))
+}
+
+#[test]
+fn configuration_errors_are_typed() {
+    let build = |b: ControllerBuilder<VelocityResolved>, p: ConstPriority| {
+        b.build::<ActiveSetSolver, _>(p, Default::default())
+            .map(|_| ())
+    };
+    // gamma_T <= 0, NaN gain, kappa-free bad class-K.
+    assert!(matches!(
+        Tracking::new(0.0, FixedTarget::new([1.0]).unwrap()),
+        Err(ConfigError::NotPositive {
+            what: "tracking gamma_T",
+            ..
+        })
+    ));
+    assert!(matches!(
+        Tracking::new(f64::NAN, FixedTarget::new([1.0]).unwrap()),
+        Err(ConfigError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        FixedTarget::new([f64::INFINITY]),
+        Err(ConfigError::NonFinite {
+            what: "fixed target",
+            index: 0,
+            ..
+        })
+    ));
+    assert!(matches!(
+        JointLimits::new([1.0], [0.0], 1.0, ClassK::default()),
+        Err(ConfigError::EmptyInterval { index: 0, .. })
+    ));
+    assert!(matches!(
+        JointLimits::new([0.0; 2], [1.0; 3], 1.0, ClassK::default()),
+        Err(ConfigError::Dimension { .. })
+    ));
+    // l <= 0.
+    assert!(matches!(
+        build(one_task(2).slack_weight(-1.0), ConstPriority::none(1)),
+        Err(ConfigError::NotPositive {
+            what: "slack weight l",
+            ..
+        })
+    ));
+    // Input weights of the wrong length.
+    assert!(matches!(
+        build(one_task(2).input_weights([1.0]), ConstPriority::none(1)),
+        Err(ConfigError::Dimension {
+            what: "input weights",
+            expected: 2,
+            got: 1
+        })
+    ));
+    // A task reading a state entry that does not exist.
+    let r: Result<()> = build(
+        ControllerBuilder::new(VelocityResolved::new(2)).task("far", track(&[5], &[1.0], 1.0, 1.0)),
+        ConstPriority::none(1),
+    );
+    assert!(
+        matches!(r, Err(ConfigError::Task { ref task, .. }) if task == "far"),
+        "{r:?}"
+    );
+    // Output / target dimensions that differ.
+    let r = build(
+        ControllerBuilder::new(VelocityResolved::new(2))
+            .task("mismatch", track(&[0, 1], &[1.0], 1.0, 1.0)),
+        ConstPriority::none(1),
+    );
+    assert!(matches!(r, Err(ConfigError::Task { .. })), "{r:?}");
+    // Joint limits for more joints than the state has.
+    let r = build(
+        ControllerBuilder::new(VelocityResolved::new(2)).task(
+            "limits",
+            JointLimits::new([-1.0; 3], [1.0; 3], 1.0, ClassK::default()).unwrap(),
+        ),
+        ConstPriority::none(0),
+    );
+    assert!(matches!(r, Err(ConfigError::Task { .. })), "{r:?}");
+    // K with another number of columns than soft tasks.
+    assert!(matches!(
+        build(one_task(2), ConstPriority::none(2)),
+        Err(ConfigError::PrioritizationTasks {
+            expected: 1,
+            got: 2
+        })
+    ));
+    // Duplicate and empty names.
+    let dup = one_task(2).task("reach", track(&[1], &[1.0], 1.0, 1.0));
+    assert!(matches!(
+        build(dup, ConstPriority::none(2)),
+        Err(ConfigError::DuplicateTaskName { .. })
+    ));
+    let empty =
+        ControllerBuilder::new(VelocityResolved::new(1)).task("", track(&[0], &[1.0], 1.0, 1.0));
+    assert!(matches!(
+        build(empty, ConstPriority::none(1)),
+        Err(ConfigError::EmptyTaskName { index: 0 })
+    ));
+}
+
+/// A prioritization whose `K` turns NaN after t = 1 s.
+struct NanAfter(ConstPriority);
+impl Prioritization for NanAfter {
+    fn n_tasks(&self) -> usize {
+        self.0.n_tasks()
+    }
+    fn n_rows(&self) -> usize {
+        self.0.n_rows()
+    }
+    fn k_at(&self, t: f64, k: &mut [f64]) {
+        self.0.k_at(t, k);
+        if t > 1.0 {
+            k[0] = f64::NAN;
+        }
+    }
+    fn rho_at(&self, t: f64, rho: &mut [f64]) {
+        self.0.rho_at(t, rho);
+    }
+    fn insertion_form(&self) -> InsertionForm {
+        self.0.insertion_form()
+    }
+}
+
+#[test]
+fn ill_formed_k_is_refused_at_configuration() {
+    // T0 above T1 above T0: a cycle, no d > 0 with K d <= 0.
+    let mut p = ConstPriority::chain(&[0, 1], 2, 10.0);
+    p.k = vec![1.0, -0.1, -0.1, 1.0];
+    p.n_rows = 2;
+    let r = one_task(2)
+        .task("other", track(&[1], &[1.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(p, Default::default());
+    assert!(
+        matches!(
+            r,
+            Err(ConfigError::IllFormedK {
+                source: priority::PriorityError::NotWellFormed { .. },
+                ..
+            })
+        ),
+        "{:?}",
+        r.err()
+    );
+    // kappa <= 1 is refused by the priority crate's stack builder.
+    let stack = priority::Stack::from_indices(vec![vec![0], vec![1]], 2).unwrap();
+    assert!(priority::FixedPriority::from_stack(&stack, 1.0, InsertionForm::Inert).is_err());
+}
+
+#[test]
+fn step_errors_are_typed_and_leave_no_nan() {
+    let mut ctl = one_task(2)
+        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .unwrap();
+    assert_eq!(
+        ctl.step(&[0.0], 0.0),
+        Err(StepError::StateDimension {
+            expected: 2,
+            got: 1
+        })
+    );
+    assert!(matches!(
+        ctl.step(&[0.0, f64::NAN], 0.0),
+        Err(StepError::NonFiniteState { index: 1, .. })
+    ));
+    assert!(matches!(
+        ctl.step(&[0.0, 0.0], f64::INFINITY),
+        Err(StepError::NonFiniteTime { .. })
+    ));
+    assert!(ctl.u().iter().all(|v| v.is_finite()));
+
+    // A target that turns NaN at t > 1 s: a step-time error naming the task.
+    let bad = CbfTask::soft(
+        StateSelection::new([0]),
+        Tracking::new(
+            1.0,
+            FnTarget::new(1, |t, p, v| {
+                p[0] = if t > 1.0 { f64::NAN } else { 0.0 };
+                v[0] = 0.0;
+            }),
+        )
+        .unwrap(),
+        ClassK::default(),
+    );
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(1))
+        .task("moving", bad)
+        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .unwrap();
+    assert!(ctl.step(&[0.5], 0.5).unwrap().is_solved());
+    let err = ctl.step(&[0.5], 2.0).unwrap_err();
+    assert!(
+        matches!(err, StepError::Task { ref task, source: EvalError::NonFinite { what: "tracking target", .. } } if task == "moving"),
+        "{err:?}"
+    );
+
+    // Non-finite K: caught at configuration (at the check time) ...
+    let mut p = ConstPriority::chain(&[0, 1], 2, 10.0);
+    p.k[0] = f64::NAN;
+    let r = one_task(2)
+        .task("other", track(&[1], &[1.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(p, Default::default());
+    assert!(matches!(r, Err(ConfigError::IllFormedK { t, .. }) if t == 0.0));
+    // ... and at step time when it turns non-finite later.
+    let mut ctl = one_task(2)
+        .task("other", track(&[1], &[1.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(
+            NanAfter(ConstPriority::chain(&[0, 1], 2, 10.0)),
+            Default::default(),
+        )
+        .unwrap();
+    assert!(ctl.step(&[0.0, 0.0], 0.5).unwrap().is_solved());
+    assert!(matches!(
+        ctl.step(&[0.0, 0.0], 2.0),
+        Err(StepError::NonFinitePriority {
+            what: "K",
+            index: 0,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn contradictory_safety_rows_fall_back_to_zero_velocity() {
+    // Two safety boxes that do not intersect: x in [-1, -0.5] and x in [0.5, 1], from x = 0.
+    let left = CbfTask::safety(
+        StateSelection::new([0]),
+        BoxSet::new([-1.0], [-0.5], 1.0).unwrap(),
+        ClassK::linear(1.0).unwrap(),
+    );
+    let right = CbfTask::safety(
+        StateSelection::new([0]),
+        BoxSet::new([0.5], [1.0], 1.0).unwrap(),
+        ClassK::linear(1.0).unwrap(),
+    );
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(1))
+        .task("left", left)
+        .task("right", right)
+        .build::<ActiveSetSolver, _>(ConstPriority::none(0), Default::default())
+        .unwrap();
+    let info = ctl.step(&[0.0], 0.0).unwrap();
+    assert_eq!(
+        info.outcome,
+        StepOutcome::Fallback(FallbackReason::Status(QpStatus::Infeasible))
+    );
+    assert_eq!(ctl.u(), &[0.0]);
+    assert!(ctl
+        .reports()
+        .all(|r| r.row_value.iter().all(|v| v.is_finite())));
+}
+
+#[test]
+fn contradictory_bounds_fall_back_without_calling_the_solver() {
+    // Two joint-limit tasks on the same joint with disjoint intervals: both become bounds on u0.
+    let a = JointLimits::new([-1.0], [-0.5], 1.0, ClassK::linear(1.0).unwrap()).unwrap();
+    let b = JointLimits::new([0.5], [1.0], 1.0, ClassK::linear(1.0).unwrap()).unwrap();
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(1))
+        .task("a", a)
+        .task("b", b)
+        .build::<ActiveSetSolver, _>(ConstPriority::none(0), Default::default())
+        .unwrap();
+    // At x = 0: a says u <= b_a / c_a < 0, b says u >= ... > 0.
+    let info = ctl.step(&[0.0], 0.0).unwrap();
+    assert_eq!(
+        info.outcome,
+        StepOutcome::Fallback(FallbackReason::InfeasibleSafetyBound { input: 0 })
+    );
+    assert_eq!(ctl.u(), &[0.0]);
+}
+
+/// A system whose fallback input is not zero (a hover command), to show the hook is used.
+struct Hover;
+impl ControlAffine for Hover {
+    fn state_dim(&self) -> usize {
+        1
+    }
+    fn input_dim(&self) -> usize {
+        1
+    }
+    fn structure(&self) -> Structure {
+        Structure::General
+    }
+    fn drift(&self, _x: &[f64], f: &mut [f64]) {
+        f[0] = -9.81;
+    }
+    fn input_matrix(&self, _x: &[f64], g: &mut [f64]) {
+        g[0] = 1.0;
+    }
+    fn fallback_input(&self, _x: &[f64], u: &mut [f64]) {
+        u[0] = 9.81;
+    }
+}
+
+#[test]
+fn fallback_uses_the_systems_safe_input() {
+    let left = CbfTask::safety(
+        StateSelection::new([0]),
+        BoxSet::new([-1.0], [-0.5], 1.0).unwrap(),
+        ClassK::linear(1.0).unwrap(),
+    );
+    let right = CbfTask::safety(
+        StateSelection::new([0]),
+        BoxSet::new([0.5], [1.0], 1.0).unwrap(),
+        ClassK::linear(1.0).unwrap(),
+    );
+    let mut ctl = ControllerBuilder::new(Hover)
+        .task("l", left)
+        .task("r", right)
+        .build::<ActiveSetSolver, _>(ConstPriority::none(0), Default::default())
+        .unwrap();
+    assert!(!ctl.step(&[0.0], 0.0).unwrap().is_solved());
+    assert_eq!(ctl.u(), &[9.81]);
+}
+
+#[test]
+fn degenerate_row_on_target_gives_no_nan_and_no_slack() {
+    // Two soft tasks, one exactly on its target (a = 0, b = 0), under both insertion forms.
+    for form in [
+        priority::InsertionForm::Paper,
+        priority::InsertionForm::Inert,
+    ] {
+        let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+            .task("on_target", track(&[0, 1], &[0.3, -0.2], 1.0, 1.0))
+            .task("other", track(&[0], &[1.0], 1.0, 1.0))
+            .build::<ActiveSetSolver, _>(
+                ConstPriority::chain(&[0, 1], 2, 10.0).with_rho(vec![1.0, 1.0], form),
+                Default::default(),
+            )
+            .unwrap();
+        let info = ctl.step(&[0.3, -0.2], 0.0).unwrap();
+        assert!(info.is_solved());
+        let r = ctl.report(0).unwrap();
+        assert_eq!(r.h[0], 0.0);
+        assert!(r.delta.abs() <= 1e-12, "spurious slack {}", r.delta);
+        assert!(ctl.u().iter().all(|v| v.is_finite()));
+        // The other task alone decides u (the on-target row `0 + delta >= 0` costs nothing):
+        // min u0^2 + delta^2 s.t. 1.4 u0 + delta >= 0.49 gives u0 = 1.4 * 0.49 / 2.96.
+        assert!(
+            (ctl.u()[0] - 1.4 * 0.49 / 2.96).abs() < 1e-9,
+            "{:?}",
+            ctl.u()
+        );
+        assert!(ctl.u()[1].abs() < 1e-12);
+    }
+}

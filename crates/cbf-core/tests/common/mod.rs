@@ -1,0 +1,103 @@
+//! Helpers shared by the integration tests: a constant prioritization and small task builders.
+#![allow(dead_code)] // each test binary uses a subset.
+
+use cbf_core::{AffineOutput, CbfTask, ClassK, FixedTarget, StateSelection, Tracking};
+use priority::{InsertionForm, Prioritization};
+
+/// A constant `K` and constant `rho`: the simplest `Prioritization`.
+#[derive(Debug, Clone)]
+pub struct ConstPriority {
+    pub k: Vec<f64>,
+    pub n_rows: usize,
+    pub n_tasks: usize,
+    pub rho: Vec<f64>,
+    pub form: InsertionForm,
+}
+
+impl ConstPriority {
+    /// No priority rows, every `rho = 1`.
+    pub fn none(n_tasks: usize) -> Self {
+        Self {
+            k: Vec::new(),
+            n_rows: 0,
+            n_tasks,
+            rho: vec![1.0; n_tasks],
+            form: InsertionForm::Inert,
+        }
+    }
+
+    /// The chain of MATH.md section 4 for `order` (highest first): rows `delta_i - delta_j / kappa <= 0`.
+    pub fn chain(order: &[usize], n_tasks: usize, kappa: f64) -> Self {
+        let n_rows = order.len().saturating_sub(1);
+        let mut k = vec![0.0; n_rows * n_tasks];
+        for (r, pair) in order.windows(2).enumerate() {
+            k[r * n_tasks + pair[0]] = 1.0;
+            k[r * n_tasks + pair[1]] = -1.0 / kappa;
+        }
+        Self {
+            k,
+            n_rows,
+            n_tasks,
+            rho: vec![1.0; n_tasks],
+            form: InsertionForm::Inert,
+        }
+    }
+
+    pub fn with_rho(mut self, rho: Vec<f64>, form: InsertionForm) -> Self {
+        self.rho = rho;
+        self.form = form;
+        self
+    }
+}
+
+impl Prioritization for ConstPriority {
+    fn n_tasks(&self) -> usize {
+        self.n_tasks
+    }
+    fn n_rows(&self) -> usize {
+        self.n_rows
+    }
+    fn k_at(&self, _t: f64, k: &mut [f64]) {
+        k.copy_from_slice(&self.k);
+    }
+    fn rho_at(&self, _t: f64, rho: &mut [f64]) {
+        rho.copy_from_slice(&self.rho);
+    }
+    fn insertion_form(&self) -> InsertionForm {
+        self.form
+    }
+}
+
+/// Tracking of a fixed target on selected state entries, soft, linear gamma.
+pub fn track(
+    indices: &[usize],
+    target: &[f64],
+    gamma_t: f64,
+    alpha: f64,
+) -> CbfTask<StateSelection, Tracking<FixedTarget>> {
+    CbfTask::soft(
+        StateSelection::new(indices),
+        Tracking::new(gamma_t, FixedTarget::new(target).unwrap()).unwrap(),
+        ClassK::linear(alpha).unwrap(),
+    )
+}
+
+/// Tracking of `C x + d -> target`, soft, linear gamma.
+pub fn track_affine(
+    c: &[f64],
+    d: &[f64],
+    target: &[f64],
+    gamma_t: f64,
+    alpha: f64,
+) -> CbfTask<AffineOutput, Tracking<FixedTarget>> {
+    CbfTask::soft(
+        AffineOutput::new(c, d).unwrap(),
+        Tracking::new(gamma_t, FixedTarget::new(target).unwrap()).unwrap(),
+        ClassK::linear(alpha).unwrap(),
+    )
+}
+
+/// `a . u` for the row diagnostics checks.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}

@@ -1,0 +1,50 @@
+//! `Controller::step` allocates nothing after setup (counting allocator of test-kit).
+
+mod common;
+
+use cbf_core::{
+    BoxSet, CbfTask, ClassK, ControllerBuilder, JointLimits, StateSelection, VelocityResolved,
+};
+use common::{track, track_affine, ConstPriority};
+use qp_backends::ActiveSetSolver;
+
+#[global_allocator]
+static ALLOC: test_kit::CountingAllocator = test_kit::CountingAllocator;
+
+#[test]
+fn step_does_not_allocate() {
+    assert!(test_kit::allocator_is_counting());
+    let fov = CbfTask::safety(
+        StateSelection::new([0, 1]),
+        BoxSet::new([-2.0, -2.0], [2.0, 2.0], 1.0).unwrap(),
+        ClassK::linear(1.0).unwrap(),
+    );
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(4))
+        .task(
+            "limits",
+            JointLimits::new([-3.0; 4], [3.0; 4], 1.0, ClassK::linear(5.0).unwrap()).unwrap(),
+        )
+        .task("fov", fov)
+        .task("a", track(&[0, 1, 2], &[1.0, 0.0, 0.5], 1.0, 1.0))
+        .task(
+            "b",
+            track_affine(&[1.0, 0.0, 0.0, 1.0], &[0.0], &[-1.0], 1.0, 1.0),
+        )
+        .build::<ActiveSetSolver, _>(ConstPriority::chain(&[1, 0], 2, 10.0), Default::default())
+        .unwrap();
+    let mut x = [0.1, -0.2, 0.3, 0.0];
+    ctl.step(&x, 0.0).unwrap();
+    for k in 1..200 {
+        let (info, n) = test_kit::allocations_during(|| ctl.step(&x, k as f64 * 1e-3).unwrap());
+        assert_eq!(n, 0, "step {k} allocated {n} times");
+        assert!(info.is_solved());
+        let (reports, n) = test_kit::allocations_during(|| {
+            ctl.reports().map(|r| r.h_min() + r.delta).sum::<f64>()
+        });
+        assert_eq!(n, 0, "reading the diagnostics allocated");
+        assert!(reports.is_finite());
+        for (xi, ui) in x.iter_mut().zip(ctl.u()) {
+            *xi += 1e-3 * ui;
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! The three examples of the paper's section III-D, on a point in the plane (`x' = u`, x in m).
+//!
+//! The tasks conflict by construction (targets on opposite sides), so every slack is positive and
+//! the priority rows bind: the higher task's slack is at most `1/kappa` times the lower one's.
+
+mod common;
+
+use cbf_core::{
+    BoxSet, CbfTask, ClassK, ControllerBuilder, Criticality, StateSelection, VelocityResolved,
+};
+use common::{track, ConstPriority};
+use qp_backends::ActiveSetSolver;
+
+const KAPPA: f64 = 10.0;
+/// Solver tolerance for row checks (active-set primal tolerance is 1e-9 relative).
+const TOL: f64 = 1e-8;
+
+#[test]
+fn three_soft_tasks_in_strict_order_t1_t3_t2() {
+    // Three targets pulling the point apart: (1, 0), (-1, 0), (0, 1).
+    let ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .task("t1", track(&[0, 1], &[1.0, 0.0], 1.0, 1.0))
+        .task("t2", track(&[0, 1], &[-1.0, 0.0], 1.0, 1.0))
+        .task("t3", track(&[0, 1], &[0.0, -1.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(
+            ConstPriority::chain(&[0, 2, 1], 3, KAPPA),
+            Default::default(),
+        );
+    let mut ctl = ctl.unwrap();
+    let x = [0.1, 0.2];
+    assert!(ctl.step(&x, 0.0).unwrap().is_solved());
+    let d = ctl.slacks().to_vec();
+    assert!(
+        d.iter().all(|&v| v > 1e-6),
+        "conflicting tasks must all be relaxed: {d:?}"
+    );
+    assert!(d[0] <= d[2] / KAPPA + TOL, "T1 above T3: {d:?}");
+    assert!(d[2] <= d[1] / KAPPA + TOL, "T3 above T2: {d:?}");
+    // Every soft row holds with its slack: a.u - b + delta >= 0.
+    for r in ctl.reports() {
+        assert!(r.row_value[0] + r.delta >= -TOL, "{}: {:?}", r.name, r);
+    }
+}
+
+#[test]
+fn one_safety_and_two_prioritised_soft_tasks_in_both_orders() {
+    for (order, higher, lower) in [([0, 1], 0, 1), ([1, 0], 1, 0)] {
+        // Safety: stay in the box [-2, 0.5] x [-2, 2]; soft: reach x0 = 1 (outside) or x0 = -1.
+        let safety = CbfTask::safety(
+            StateSelection::new([0, 1]),
+            BoxSet::new([-2.0, -2.0], [0.5, 2.0], 1.0).unwrap(),
+            ClassK::linear(2.0).unwrap(),
+        );
+        let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+            .task("limits", safety)
+            .task("right", track(&[0], &[1.0], 1.0, 1.0))
+            .task("left", track(&[0], &[-1.0], 1.0, 1.0))
+            .build::<ActiveSetSolver, _>(ConstPriority::chain(&order, 2, KAPPA), Default::default())
+            .unwrap();
+        let x = [0.45, 0.0];
+        assert!(ctl.step(&x, 0.0).unwrap().is_solved());
+        let limits = ctl.report(0).unwrap();
+        assert_eq!(limits.criticality, Criticality::Safety);
+        assert_eq!(limits.delta, 0.0);
+        assert!(
+            limits.row_value.iter().all(|&v| v >= -TOL),
+            "safety rows hold: {:?}",
+            limits.row_value
+        );
+        let d = ctl.slacks();
+        assert!(d[lower] > 1e-6);
+        assert!(
+            d[higher] <= d[lower] / KAPPA + TOL,
+            "order {order:?}: {d:?}"
+        );
+    }
+}
+
+#[test]
+fn two_safety_tasks_and_one_soft() {
+    // Safety 1: x0 in [-1, 0.5]; safety 2: inside the ball |x| <= 0.8. Soft: reach (2, 2).
+    let box_task = CbfTask::safety(
+        StateSelection::new([0]),
+        BoxSet::new([-1.0], [0.5], 1.0).unwrap(),
+        ClassK::linear(5.0).unwrap(),
+    );
+    let ball = CbfTask::safety(
+        StateSelection::new([0, 1]),
+        cbf_core::BallSet::new([0.0, 0.0], 0.8, 1.0).unwrap(),
+        ClassK::linear(5.0).unwrap(),
+    );
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .task("box", box_task)
+        .task("ball", ball)
+        .task("reach", track(&[0, 1], &[2.0, 2.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .unwrap();
+    let mut x = [0.0, 0.0];
+    let dt = 1e-3;
+    for k in 0..3000 {
+        assert!(ctl.step(&x, k as f64 * dt).unwrap().is_solved());
+        for name in ["box", "ball"] {
+            let r = ctl.report(ctl.task_index(name).unwrap()).unwrap();
+            assert!(
+                r.row_value.iter().all(|&v| v >= -TOL),
+                "{name} row violated at step {k}"
+            );
+            assert!(
+                r.h_min() >= -1e-6,
+                "{name} left its set at step {k}: h = {}",
+                r.h_min()
+            );
+        }
+        for (xi, ui) in x.iter_mut().zip(ctl.u()) {
+            *xi += dt * ui;
+        }
+    }
+    // The soft task is incompatible with the safety sets: it is relaxed, never reached.
+    assert!(ctl.slacks()[0] > 1e-3);
+    assert!(
+        x[0] <= 0.5 + 1e-6 && x[0] * x[0] + x[1] * x[1] <= 0.64 + 1e-6,
+        "{x:?}"
+    );
+}
