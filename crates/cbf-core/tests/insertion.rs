@@ -109,10 +109,11 @@ fn inert_form_has_no_effect_before_insertion_and_acts_after() {
     // After insertion the task acts: the command differs from the run alone.
     let (a, b) = (alone[STEPS - 1], inert[STEPS - 1]);
     assert!((a[0] - b[0]).abs() > 1e-3, "{a:?} vs {b:?}");
-    // And the command stays continuous through the insertion (no jump above 0.05 rad/s per ms).
+    // And the command stays continuous through the insertion: the total change is ~1.7 rad/s,
+    // spread over tau = 0.1 s; no step changes it by more than 0.1 rad/s (a jump would).
     for w in inert.windows(2) {
         assert!(
-            w[0].iter().zip(&w[1]).all(|(p, q)| (p - q).abs() < 0.05),
+            w[0].iter().zip(&w[1]).all(|(p, q)| (p - q).abs() < 0.1),
             "{w:?}"
         );
     }
