@@ -73,6 +73,15 @@
 //! finds a state consistent with some stack, so by induction no cycle can ever form. The property
 //! tests check this with an independent judge at dense times and at every breakpoint `+- eps`.
 //!
+//! ## Evaluation
+//!
+//! [`Prioritization::k_at`] and [`Prioritization::rho_at`] are pure functions of `t`: a binary
+//! search over precomputed segments and a few multiply-adds, no allocation. Row `r` of `K`
+//! relates the pair [`Schedule::pairs`]`()[r]` and has zeros elsewhere. Before the first event
+//! (including any `t < 0`) the initial stack holds; a NaN `t` reads as "before everything", so no
+//! NaN ever comes out. [`Schedule::breakpoints`] lists every segment start, so tests can probe
+//! both sides of each.
+//!
 //! ## Smoothness
 //!
 //! Every entry of `K` is affine in the phase with slope at most 2 and each stage moves a phase by
@@ -121,6 +130,7 @@ mod error;
 mod event;
 mod fixed;
 mod kappa;
+mod names;
 mod pairs;
 mod profile;
 mod schedule;
@@ -131,6 +141,7 @@ mod well_formed;
 pub use error::{EventKind, Origin, PriorityError};
 pub use event::{Change, Event};
 pub use fixed::FixedPriority;
+pub use names::UnknownName;
 pub use profile::Profile;
 pub use schedule::{Schedule, ScheduleSpec};
 pub use stack::{Slot, Stack, TaskSet};

@@ -6,7 +6,7 @@ use crate::kappa::Kappa;
 use crate::pairs::{all_pairs, path_rows, stack_phases};
 use crate::stack::{Misfit, Stack, TaskSet};
 use crate::timeline::Timeline;
-use crate::{InsertionForm, Prioritization, TransitionMethod};
+use crate::{InsertionForm, Prioritization, Profile, TransitionMethod};
 
 /// Everything a [`Schedule`] is built from.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,7 +47,7 @@ pub struct Schedule {
 struct Transition {
     time: f64,
     tau: f64,
-    profile: crate::Profile,
+    profile: Profile,
     target: Stack,
 }
 
@@ -189,11 +189,18 @@ impl Prioritization for Schedule {
             self.pairs.len() * n,
             "k_at: K buffer must be n_rows x n_tasks"
         );
-        k.fill(0.0);
+        if n == 0 {
+            return;
+        }
         let (sigma, base, slope) = self.k_line.at(t);
-        for (r, &(i, j)) in self.pairs.iter().enumerate() {
-            k[r * n + i] = base[2 * r] + slope[2 * r] * sigma;
-            k[r * n + j] = base[2 * r + 1] + slope[2 * r + 1] * sigma;
+        let rows = k
+            .chunks_exact_mut(n)
+            .zip(&self.pairs)
+            .zip(base.chunks_exact(2).zip(slope.chunks_exact(2)));
+        for ((row, &(i, j)), (b, s)) in rows {
+            row.fill(0.0);
+            row[i] = b[0] + s[0] * sigma;
+            row[j] = b[1] + s[1] * sigma;
         }
     }
 
