@@ -8,7 +8,7 @@ use cbf_core::{
     StateSelection, Tracking, VelocityResolved,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
-use priority::{InsertionForm, Prioritization};
+use priority::{FixedPriority, InsertionForm, Stack};
 use qp_backends::ActiveSetSolver;
 use std::hint::black_box;
 
@@ -18,29 +18,6 @@ const Q_MIN: [f64; 7] = [
 const Q_MAX: [f64; 7] = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973];
 const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
 
-/// `K` for image > position > posture (chain, kappa = 10), all inserted.
-struct Chain;
-
-impl Prioritization for Chain {
-    fn n_tasks(&self) -> usize {
-        3
-    }
-    fn n_rows(&self) -> usize {
-        2
-    }
-    fn k_at(&self, _t: f64, k: &mut [f64]) {
-        // Columns (position, image, posture). Row 0: image above position,
-        // delta_img - delta_pos / kappa <= 0; row 1: position above posture.
-        k.copy_from_slice(&[-0.1, 1.0, 0.0, 1.0, 0.0, -0.1]);
-    }
-    fn rho_at(&self, _t: f64, rho: &mut [f64]) {
-        rho.fill(1.0);
-    }
-    fn insertion_form(&self) -> InsertionForm {
-        InsertionForm::Inert
-    }
-}
-
 /// A deterministic, full-rank 'Jacobian' of `rows x 7`.
 fn jacobian(rows: usize, seed: f64) -> Vec<f64> {
     (0..rows * 7)
@@ -48,7 +25,10 @@ fn jacobian(rows: usize, seed: f64) -> Vec<f64> {
         .collect()
 }
 
-fn controller() -> Controller<VelocityResolved, ActiveSetSolver, Chain> {
+fn controller() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriority> {
+    // Soft tasks (columns of K): position 0, image 1, posture 2; image > position > posture.
+    let stack = Stack::from_indices(vec![vec![1], vec![0], vec![2]], 3).unwrap();
+    let prio = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
     let gamma = ClassK::linear(1.0).unwrap();
     let limits = JointLimits::new(Q_MIN, Q_MAX, 1.0, ClassK::linear(10.0).unwrap()).unwrap();
     let position = CbfTask::soft(
@@ -72,7 +52,7 @@ fn controller() -> Controller<VelocityResolved, ActiveSetSolver, Chain> {
         .task("image", image)
         .task("posture", posture)
         .slack_weight(10.0)
-        .build::<ActiveSetSolver, _>(Chain, Default::default())
+        .build::<ActiveSetSolver, _>(prio, Default::default())
         .unwrap()
 }
 

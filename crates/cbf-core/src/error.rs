@@ -93,6 +93,14 @@ pub enum ConfigError {
         #[source]
         source: Box<ConfigError>,
     },
+    /// A robot frame or camera was made from another chain than the controller's system.
+    #[error(
+        "the {what} belongs to another chain than the system's (build it from system.chain())"
+    )]
+    ForeignChain {
+        /// `"frame"` or `"camera"`.
+        what: &'static str,
+    },
     /// The prioritization's `K` has another number of columns than there are soft tasks.
     #[error("the prioritization ranks {got} soft tasks but the controller has {expected}")]
     PrioritizationTasks {

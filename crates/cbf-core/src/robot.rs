@@ -52,6 +52,14 @@ impl RobotSystem {
         &self.chain
     }
 
+    /// Checks that `frame` belongs to this system's chain (frames carry their chain's identity).
+    fn check_frame(&self, frame: &Frame, what: &'static str) -> Result<(), ConfigError> {
+        match self.cache.pose(frame) {
+            Ok(_) => Ok(()),
+            Err(_) => Err(ConfigError::ForeignChain { what }),
+        }
+    }
+
     /// The kinematics of the last `prepare(q)`.
     ///
     /// # Errors
@@ -129,6 +137,7 @@ impl Output<RobotSystem> for FramePosition {
         3
     }
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
+        system.check_frame(&self.frame, "frame")?;
         self.jacobian = Matrix6xX::zeros(system.chain.dof());
         Ok(())
     }
@@ -182,6 +191,7 @@ impl Output<RobotSystem> for PointFeature {
         2
     }
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
+        system.check_frame(self.camera.frame(), "camera")?;
         self.jacobian = Matrix2xX::zeros(system.chain.dof());
         Ok(())
     }

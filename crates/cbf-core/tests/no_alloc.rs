@@ -48,3 +48,42 @@ fn step_does_not_allocate() {
         }
     }
 }
+
+#[cfg(feature = "robot")]
+#[test]
+fn robot_step_does_not_allocate() {
+    use cbf_core::robot::{joint_limits, FramePosition, PointFeature, RobotSystem};
+    use cbf_core::{FixedTarget, Tracking};
+    use robot_kin::{panda, Camera};
+    assert!(test_kit::allocator_is_counting());
+    let system = RobotSystem::panda();
+    let camera = Camera::new(system.chain().tip_frame());
+    let gamma = ClassK::linear(1.0).unwrap();
+    let position = CbfTask::soft(
+        FramePosition::new(system.chain().tip_frame()),
+        Tracking::new(1.0, FixedTarget::new([0.4, 0.1, 0.5]).unwrap()).unwrap(),
+        gamma.clone(),
+    );
+    let visual = CbfTask::soft(
+        PointFeature::new(camera, [0.35, 0.05, 0.05]).unwrap(),
+        Tracking::new(1.0, FixedTarget::new([0.0, 0.0]).unwrap()).unwrap(),
+        gamma.clone(),
+    );
+    let limits = joint_limits(system.chain(), 1.0, ClassK::linear(10.0).unwrap()).unwrap();
+    let mut ctl = ControllerBuilder::new(system)
+        .task("limits", limits)
+        .task("position", position)
+        .task("visual", visual)
+        .build::<ActiveSetSolver, _>(ConstPriority::chain(&[1, 0], 2, 10.0), Default::default())
+        .unwrap();
+    let mut q = panda::READY;
+    ctl.step(&q, 0.0).unwrap();
+    for k in 1..200 {
+        let (info, n) = test_kit::allocations_during(|| ctl.step(&q, k as f64 * 1e-3).unwrap());
+        assert_eq!(n, 0, "robot step {k} allocated {n} times");
+        assert!(info.is_solved());
+        for (qi, ui) in q.iter_mut().zip(ctl.u()) {
+            *qi += 1e-3 * ui;
+        }
+    }
+}
