@@ -173,7 +173,9 @@ impl WarmStart for AnySolver {
             #[cfg(feature = "active-set")]
             AnySolver::ActiveSet(s) => s.warm_start_from(guess),
             #[cfg(feature = "clarabel")]
-            AnySolver::Clarabel(_) => {}
+            AnySolver::Clarabel(_) => {
+                let _ = guess;
+            }
         }
     }
 

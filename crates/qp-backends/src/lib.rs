@@ -1,6 +1,95 @@
-//! Dense convex quadratic programs, a solver trait, and interchangeable backends.
+//! Dense convex quadratic programs, a solver trait, and interchangeable backends: the QP layer of
+//! cbf-stack (Notomista et al., ICRA 2020).
 //!
-//! (Crate documentation completed below with the backends.)
+//! # The problem
+//!
+//! One dense problem type, [`QpRef`], in the qpsolvers convention:
+//!
+//! ```text
+//! minimize 1/2 x'Px + q'x   subject to   G x <= h,   A x = b,   lb <= x <= ub
+//! ```
+//!
+//! Borrowed views in, a caller-owned [`QpSolution`] out (x, multipliers, active set); a
+//! [`QpInfo`] says what happened. Outcomes ([`QpStatus::Infeasible`], [`QpStatus::IterationLimit`],
+//! ...) are values inside `Ok`; `Err(`[`QpError`]`)` is a broken contract (sizes, NaN or infinite
+//! data, `lb > ub`, an asymmetric `P`, a `P` the backend cannot take), naming the field and index.
+//! `h_i = +inf` and infinite bounds bind nothing; `h_i = -inf` is an error. Whatever the status,
+//! `x` holds finite numbers.
+//!
+//! The layer knows nothing about robots: no units or frames enter here (the caller's variables
+//! keep theirs, e.g. joint velocities in rad/s and dimensionless slacks).
+//!
+//! # The controller's QP
+//!
+//! The paper's controller (its eq. 10 with the priority rows `K delta <= 0`, and eq. 12 with
+//! `K(t)`) solves, every control step, over `z = (u, delta)`:
+//!
+//! ```text
+//! minimize   |u|^2 + l |delta|^2                    (P = diag(2, .., 2, 2l, .., 2l), q = 0)
+//! subject to -a_m . u - delta_m <= -b_m            one row per soft task m
+//!            -a_s . u           <= -b_s            one row per safety-critical task s
+//!             K(t) delta        <= 0               priorities, e.g. delta_1 - delta_2 / kappa <= 0
+//! ```
+//!
+//! with `a_m = dh_m/dsigma J g` (norms in the hundreds are common) and joint-limit rows that each
+//! involve one variable. The backends are built for its traits: a diagonal `P` (detected, no
+//! Cholesky), the unconstrained minimiser `z = 0`, rows of very different norms (every row is
+//! normalised internally, so scaling a row by 1e-3..1e3 changes neither `x` nor the status),
+//! single-variable rows (handled like bounds), degenerate rows (all zero: satisfied iff
+//! `h_i >= -tol`, else `Infeasible`; a task on its target gives `0 >= -delta_m`), duplicated and
+//! nearly parallel rows, many rows active at once.
+//!
+//! # Backends
+//!
+//! * [`ActiveSetSolver`] (feature `active-set`, default): a dual active-set method of the
+//!   Goldfarb-Idnani family, dense, for strictly convex problems; warm-started from the previous
+//!   solve's active set; allocates nothing after [`QpSolver::new`]. Its module docs give the
+//!   method, the statuses and what `x` holds on each.
+//! * [`ClarabelSolver`] (feature `clarabel`): Clarabel's interior-point method as an independent
+//!   second backend (verbose off, presolve off, infinite and all-zero rows left out).
+//!
+//! [`available_backends`] lists the compiled-in names (default first); [`Backend::from_name`] and
+//! [`AnySolver`] choose one at run time (the CLI's `--backend NAME`); [`DefaultSolver`] is the
+//! default backend's type. Features are additive; with neither backend only the trait and the
+//! problem types remain.
+//!
+//! # Linear algebra: faer's storage, plain-loop kernels
+//!
+//! The active-set backend keeps its factors (`L^{-T}`, the working-set basis `J`, the triangle
+//! `R`) in faer `Mat`s, whose columns are contiguous, and runs every kernel (the
+//! Cholesky of a dense `P`, `J' n`, Givens rotations, back substitution) as plain loops over those
+//! column slices. At n = 10 a call into faer's general routines costs more than the arithmetic;
+//! the bench `kernel/*` in `benches/solve.rs` measures `J' n` both ways (figures below).
+//!
+//! # Example
+//!
+//! ```
+//! # #[cfg(feature = "active-set")] {
+//! use qp_backends::{ActiveSetSolver, QpDims, QpRef, QpSolution, QpSolver, QpStatus, RowMajor};
+//!
+//! // minimize x1^2 + x2^2 subject to x1 + x2 >= 2, i.e. -x1 - x2 <= -2.
+//! let dims = QpDims { n: 2, m_ineq: 1, m_eq: 0 };
+//! let p = [2.0, 0.0, 0.0, 2.0];
+//! let g = [-1.0, -1.0];
+//! let qp = QpRef {
+//!     p: RowMajor::new("P", &p, 2, 2)?,
+//!     q: &[0.0, 0.0],
+//!     g: RowMajor::new("G", &g, 1, 2)?,
+//!     h: &[-2.0],
+//!     a: RowMajor::empty(2),
+//!     b: &[],
+//!     lb: None,
+//!     ub: None,
+//! };
+//! let mut solver = ActiveSetSolver::new(dims, Default::default())?;
+//! let mut sol = QpSolution::new(dims);
+//! let info = solver.solve(&qp, &mut sol)?;
+//! assert_eq!(info.status, QpStatus::Optimal);
+//! assert!((sol.x[0] - 1.0).abs() < 1e-12 && (sol.x[1] - 1.0).abs() < 1e-12);
+//! assert!((sol.y_ineq[0] - 2.0).abs() < 1e-12); // Px + G'y = 0: 2 - y = 0
+//! # }
+//! # Ok::<(), qp_backends::QpError>(())
+//! ```
 
 mod problem;
 mod validate;

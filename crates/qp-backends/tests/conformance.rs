@@ -233,8 +233,8 @@ fn run_suite<S: QpSolver>(settings: S::Settings) {
     }
 }
 
-/// The suite run twice on one solver per case: the second (warm-started) solve must give the same
-/// answer as the first.
+/// The suite run twice on one solver per case: the second solve (warm-started where the backend
+/// can) must give the same answer as the first.
 fn run_suite_twice<S: QpSolver>(settings: S::Settings) {
     for c in suite() {
         let mut solver = S::new(c.prob.dims(), settings.clone()).unwrap();
@@ -286,6 +286,11 @@ mod clarabel {
     #[test]
     fn passes_the_suite() {
         run_suite::<ClarabelSolver>(Default::default());
+    }
+
+    #[test]
+    fn repeats_the_answer() {
+        run_suite_twice::<ClarabelSolver>(Default::default());
     }
 }
 

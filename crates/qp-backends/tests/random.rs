@@ -14,7 +14,7 @@
 
 mod common;
 
-use common::{assert_kkt, same_x, Controller, Problem};
+use common::{assert_kkt, Controller, Problem};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -130,6 +130,7 @@ prop_compose! {
 #[cfg(feature = "active-set")]
 mod active_set {
     use super::*;
+    use common::same_x;
     use qp_backends::{ActiveSetSettings, ActiveSetSolver, QpSolution, QpSolver, QpStatus};
 
     fn cold() -> ActiveSetSettings {
@@ -171,6 +172,30 @@ mod active_set {
         #[test]
         fn general_shape_is_solved_to_kkt(prob in general_problem()) {
             let (info, sol) = prob.solve_with::<ActiveSetSolver>(Default::default());
+            prop_assert_eq!(info.status, QpStatus::Optimal);
+            assert_kkt("general", &prob, &sol);
+        }
+    }
+}
+
+#[cfg(feature = "clarabel")]
+mod clarabel {
+    use super::*;
+    use qp_backends::{ClarabelSolver, QpStatus};
+
+    proptest! {
+        #![proptest_config(config(48, 0x5eed_0004))]
+
+        #[test]
+        fn controller_shape_is_solved_to_kkt((prob, _n_u) in controller_problem()) {
+            let (info, sol) = prob.solve_with::<ClarabelSolver>(Default::default());
+            prop_assert_eq!(info.status, QpStatus::Optimal);
+            assert_kkt("controller", &prob, &sol);
+        }
+
+        #[test]
+        fn general_shape_is_solved_to_kkt(prob in general_problem()) {
+            let (info, sol) = prob.solve_with::<ClarabelSolver>(Default::default());
             prop_assert_eq!(info.status, QpStatus::Optimal);
             assert_kkt("general", &prob, &sol);
         }

@@ -6,7 +6,8 @@
 
 use faer::Mat;
 
-use super::kernels::dot;
+use super::factor::Normal;
+use super::kernels::{axpy, dot};
 use crate::problem::QpError;
 use crate::validate::check_symmetric;
 
@@ -23,6 +24,8 @@ pub(super) struct Hessian {
     valid: bool,
     /// `L^{-T}`, upper triangular (diagonal when `P` is).
     j0: Mat<f64>,
+    /// Whether the cached `P` is diagonal (then so is `j0`).
+    diagonal: bool,
     /// Cholesky factor `L` (lower triangular), used for a dense `P` only.
     l: Mat<f64>,
 }
@@ -35,6 +38,7 @@ impl Hessian {
             cached: vec![0.0; n * n],
             valid: false,
             j0: Mat::zeros(n, n),
+            diagonal: false,
             l: Mat::zeros(n, n),
         }
     }
@@ -55,7 +59,8 @@ impl Hessian {
         }
         self.valid = false;
         check_symmetric(p, self.n)?;
-        if is_diagonal(p, self.n) {
+        self.diagonal = is_diagonal(p, self.n);
+        if self.diagonal {
             self.factor_diagonal(p, backend)?;
         } else {
             self.factor_dense(p, backend)?;
@@ -65,17 +70,50 @@ impl Hessian {
         Ok(())
     }
 
-    /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch.
-    pub(super) fn unconstrained_minimiser(&self, q: &[f64], tmp: &mut [f64], x0: &mut [f64]) {
-        for (j, t) in tmp.iter_mut().enumerate() {
-            *t = dot(self.j0.col_as_slice(j), q);
-        }
-        x0.fill(0.0);
-        for (j, &t) in tmp.iter().enumerate() {
-            for (xi, &jij) in x0.iter_mut().zip(self.j0.col_as_slice(j)) {
-                *xi -= jij * t;
+    /// `out = J0' v` for the normal `v` (length `n`): `O(n)` for a diagonal `P`, else `O(n^2 / 2)`.
+    pub(super) fn j0t_times(&self, v: Normal<'_>, out: &mut [f64]) {
+        match v {
+            Normal::Unit { index, sign } => {
+                for (c, o) in out.iter_mut().enumerate() {
+                    *o = if c < index {
+                        0.0
+                    } else {
+                        sign * self.j0[(index, c)]
+                    };
+                }
+            }
+            Normal::Dense(row) if self.diagonal => {
+                for (c, (o, &r)) in out.iter_mut().zip(row).enumerate() {
+                    *o = self.j0[(c, c)] * r;
+                }
+            }
+            Normal::Dense(row) => {
+                for (c, o) in out.iter_mut().enumerate() {
+                    *o = dot(&self.j0.col_as_slice(c)[..=c], &row[..=c]);
+                }
             }
         }
+    }
+
+    /// `x += J0 w` (`J0` upper triangular, diagonal for a diagonal `P`).
+    pub(super) fn add_j0_times(&self, w: &[f64], x: &mut [f64]) {
+        if self.diagonal {
+            for (c, (xc, &wc)) in x.iter_mut().zip(w).enumerate() {
+                *xc += self.j0[(c, c)] * wc;
+            }
+        } else {
+            for (c, &wc) in w.iter().enumerate() {
+                axpy(wc, &self.j0.col_as_slice(c)[..=c], &mut x[..=c]);
+            }
+        }
+    }
+
+    /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch.
+    pub(super) fn unconstrained_minimiser(&self, q: &[f64], tmp: &mut [f64], x0: &mut [f64]) {
+        self.j0t_times(Normal::Dense(q), tmp);
+        tmp.iter_mut().for_each(|t| *t = -*t);
+        x0.fill(0.0);
+        self.add_j0_times(tmp, x0);
     }
 
     fn factor_diagonal(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {

@@ -22,11 +22,12 @@
 //!
 //! # Warm start
 //!
-//! With [`ActiveSetSettings::warm_start`] (the default) a solve starts from the working set of the
-//! previous optimal solve: those rows are first imposed as equalities (each in `O(n^2)`), rows whose
-//! multiplier comes out negative are released one at a time (most negative first, moving `x` to
-//! the minimiser of the remaining set), and the loop above continues from there. A control loop
-//! whose active set does not change thus needs no dual iteration at all.
+//! With [`ActiveSetSettings::warm_start`] (the default) a solve first tries the working set of the
+//! previous optimal solve (or the one given to [`WarmStart::warm_start_from`]): one
+//! equality-constrained solve over those rows, accepted only if it satisfies the KKT conditions
+//! (module `guess`). A control loop whose active set does not change thus needs no dual iteration
+//! at all (`iterations = 0`). When the guess fails, the method above runs from `x0`, taking the
+//! guessed rows first whenever they are violated; a wrong guess costs time, never accuracy.
 //!
 //! # Statuses and `x`
 //!
@@ -39,11 +40,13 @@
 
 mod constraints;
 mod factor;
+mod guess;
 mod hessian;
 mod kernels;
 
 use constraints::{Built, Constraints, Origin};
 use factor::WorkingSet;
+use guess::{GuessCheck, Tolerances};
 use hessian::Hessian;
 use kernels::axpy;
 
@@ -118,8 +121,13 @@ pub struct ActiveSetSolver {
     hessian: Hessian,
     cons: Constraints,
     ws: WorkingSet,
+    x0: Vec<f64>,
     x: Vec<f64>,
     tmp: Vec<f64>,
+    guess: GuessCheck,
+    guess_ids: Vec<usize>,
+    /// Per constraint id: a row of the remembered working set.
+    preferred: Vec<bool>,
     /// Constraint ids of the working set, in factorisation order (equalities first).
     active: Vec<usize>,
     /// Multipliers of `active`, same order.
@@ -169,27 +177,14 @@ impl ActiveSetSolver {
         self.is_active[id] = false;
     }
 
-    /// Releases the working row at position `k` and moves to the minimiser of the remaining set:
-    /// `x -= lambda_k z`, `lambda += lambda_k r`, with `z, r` the directions of that row.
-    fn release_and_move(&mut self, k: usize) {
-        let id = self.active[k];
-        let lam = self.lambda[k];
-        self.remove_at(k);
-        self.ws.project(self.cons.normal(id));
-        let h = self.ws.rotate_null_space();
-        axpy(-lam * h, self.ws.step_column(), &mut self.x);
-        for (l, r) in self.lambda.iter_mut().zip(self.ws.dual_direction()) {
-            *l += lam * r;
-        }
-    }
-
-    /// Imposes the remembered working set, then releases rows with negative multipliers.
-    fn apply_warm_start(&mut self, iterations: &mut u32) {
+    /// The warm-start fast path (module `guess`): the remembered working set, checked with one
+    /// equality-constrained solve. On failure, marks its rows as preferred for the dual method.
+    fn try_guess(&mut self) -> bool {
+        self.guess_ids.clear();
+        self.guess_ids.extend(0..self.cons.n_eq());
         for i in 0..self.dims.m_ineq {
             if let (true, Some(id)) = (self.warm_ineq[i], self.cons.ineq_id(i)) {
-                if !self.is_active[id] && self.ws.len() < self.dims.n && self.add_forced(id) {
-                    *iterations += 1;
-                }
+                self.guess_ids.push(id);
             }
         }
         for i in 0..self.dims.n {
@@ -198,40 +193,57 @@ impl ActiveSetSolver {
                 BoundState::Lower => self.cons.bound_id(i, false),
                 BoundState::Upper => self.cons.bound_id(i, true),
             };
-            if let Some(id) = id {
-                if !self.is_active[id] && self.ws.len() < self.dims.n && self.add_forced(id) {
-                    *iterations += 1;
-                }
-            }
+            self.guess_ids.extend(id);
         }
-        loop {
-            let mut most_negative = -self.settings.dual_tol;
-            let mut release = None;
-            for (k, &l) in self.lambda.iter().enumerate().skip(self.n_eq_active) {
-                if l < most_negative {
-                    most_negative = l;
-                    release = Some(k);
-                }
-            }
-            let Some(k) = release else { break };
-            self.release_and_move(k);
-            *iterations += 1;
+        self.preferred.fill(false);
+        for &id in &self.guess_ids {
+            self.preferred[id] = true;
         }
+        let tol = Tolerances {
+            primal: self.settings.primal_tol,
+            dual: self.settings.dual_tol,
+        };
+        let ok = self.guess.try_solve(
+            &self.hessian,
+            &self.cons,
+            &self.guess_ids,
+            self.cons.n_eq(),
+            &tol,
+            &self.x0,
+            &mut self.x,
+            &mut self.lambda,
+            &self.preferred,
+        );
+        if ok {
+            self.active.clear();
+            self.active.extend_from_slice(&self.guess_ids);
+            self.n_eq_active = self.cons.n_eq();
+        }
+        ok
     }
 
-    /// The most violated inactive inequality, with its slack.
+    /// The most violated inactive inequality, with its slack; rows of a failed warm-start guess
+    /// (`preferred`) go first.
     fn most_violated(&self) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
+        let mut best_preferred: Option<(usize, f64)> = None;
         for id in self.cons.n_eq()..self.cons.len() {
             if self.is_active[id] {
                 continue;
             }
             let s = self.cons.slack(id, &self.x);
-            if s < -self.primal_tol(id) && best.is_none_or(|(_, sb)| s < sb) {
-                best = Some((id, s));
+            if s < -self.primal_tol(id) {
+                let slot = if self.preferred[id] {
+                    &mut best_preferred
+                } else {
+                    &mut best
+                };
+                if slot.is_none_or(|(_, sb)| s < sb) {
+                    *slot = Some((id, s));
+                }
             }
         }
-        best
+        best_preferred.or(best)
     }
 
     /// The dual iterations (steps 1-3 of the module docs).
@@ -301,15 +313,22 @@ impl ActiveSetSolver {
     /// Runs the method on validated data; returns the status and the iteration count.
     fn run(&mut self, qp: &QpRef<'_>) -> (QpStatus, u32) {
         self.hessian
-            .unconstrained_minimiser(qp.q, &mut self.tmp, &mut self.x);
-        self.ws.reset(self.hessian.j0());
+            .unconstrained_minimiser(qp.q, &mut self.tmp, &mut self.x0);
+        self.x.copy_from_slice(&self.x0);
         self.active.clear();
         self.lambda.clear();
         self.n_eq_active = 0;
         self.is_active.fill(false);
+        self.preferred.fill(false);
         if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol) {
             return (QpStatus::Infeasible, 0);
         }
+        if self.warm_pending && self.try_guess() {
+            return (QpStatus::Optimal, 0);
+        }
+        self.x.copy_from_slice(&self.x0);
+        self.lambda.clear();
+        self.ws.reset(self.hessian.j0());
         let mut iterations = 0;
         for id in 0..self.cons.n_eq() {
             iterations += 1;
@@ -318,9 +337,6 @@ impl ActiveSetSolver {
             } else if self.cons.slack(id, &self.x).abs() > self.primal_tol(id) {
                 return (QpStatus::Infeasible, iterations);
             }
-        }
-        if self.warm_pending {
-            self.apply_warm_start(&mut iterations);
         }
         (self.dual_loop(&mut iterations), iterations)
     }
@@ -372,8 +388,12 @@ impl QpSolver for ActiveSetSolver {
             hessian: Hessian::new(n),
             cons: Constraints::new(n, m_ineq, m_eq),
             ws: WorkingSet::new(n),
+            x0: vec![0.0; n],
             x: vec![0.0; n],
             tmp: vec![0.0; n],
+            guess: GuessCheck::new(n),
+            guess_ids: Vec::with_capacity(m_eq + m_ineq + 2 * n),
+            preferred: vec![false; m_eq + m_ineq + 2 * n],
             active: Vec::with_capacity(n),
             lambda: Vec::with_capacity(n),
             n_eq_active: 0,

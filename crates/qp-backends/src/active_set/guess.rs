@@ -1,0 +1,127 @@
+//! The warm-start fast path: check a remembered working set with one equality-constrained solve.
+//!
+//! For a working set `W` (the equalities plus the rows active in the previous solve) with unit
+//! normals `N` and right-hand sides `b_W`, the minimiser of the cost subject to `N' x = b_W` is
+//!
+//! ```text
+//! V = J0' N,   (V'V) lambda = b_W - N' x0,   x = x0 + J0 V lambda          (J0 J0' = P^{-1})
+//! ```
+//!
+//! If `V'V` is safely positive definite, every multiplier of an inequality is `>= -dual_tol`, the
+//! rows of `W` hold to the primal tolerance and no other row is violated, then `x` is the optimum
+//! (the KKT conditions hold) and the solve is over: `O(k^2 n)` work for `k` rows, no Givens
+//! rotations. Otherwise nothing is kept and the dual method runs from scratch (preferring the
+//! rows of `W` when it picks the next violated row), so a wrong guess costs time, never accuracy.
+
+use super::constraints::Constraints;
+use super::hessian::Hessian;
+use super::kernels::dot;
+
+/// Relative size below which a pivot of `V'V` means the guessed rows are (nearly) dependent.
+const GRAM_PIVOT_REL_TOL: f64 = 1e-10;
+
+/// Scratch for the check (sized for at most `n` rows).
+#[derive(Debug, Clone)]
+pub(super) struct GuessCheck {
+    n: usize,
+    /// `V` column-major, column `j` is `J0' n_j`.
+    v: Vec<f64>,
+    /// Cholesky factor of `V'V`, row-major lower triangle.
+    gram: Vec<f64>,
+    w: Vec<f64>,
+}
+
+/// What [`GuessCheck::try_solve`] needs besides the scratch.
+pub(super) struct Tolerances {
+    pub(super) primal: f64,
+    pub(super) dual: f64,
+}
+
+impl GuessCheck {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            n,
+            v: vec![0.0; n * n],
+            gram: vec![0.0; n * n],
+            w: vec![0.0; n],
+        }
+    }
+
+    /// Solves over the rows `ids` (equalities first, `n_eq` of them; `in_guess[id]` marks them)
+    /// starting from `x0`; on success writes the minimiser into `x`, the multipliers into
+    /// `lambda` and returns `true`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn try_solve(
+        &mut self,
+        hessian: &Hessian,
+        cons: &Constraints,
+        ids: &[usize],
+        n_eq: usize,
+        tol: &Tolerances,
+        x0: &[f64],
+        x: &mut [f64],
+        lambda: &mut Vec<f64>,
+        in_guess: &[bool],
+    ) -> bool {
+        let (n, k) = (self.n, ids.len());
+        if k > n {
+            return false;
+        }
+        for (j, &id) in ids.iter().enumerate() {
+            hessian.j0t_times(cons.normal(id), &mut self.v[j * n..(j + 1) * n]);
+        }
+        // Cholesky of the Gram matrix V'V, row-major lower triangle in `gram`.
+        for i in 0..k {
+            for j in 0..=i {
+                let mut s = dot(&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
+                let diag = s;
+                for m in 0..j {
+                    s -= self.gram[i * n + m] * self.gram[j * n + m];
+                }
+                if i == j {
+                    if s.is_nan() || s <= GRAM_PIVOT_REL_TOL * diag {
+                        return false;
+                    }
+                    self.gram[i * n + i] = s.sqrt();
+                } else {
+                    self.gram[i * n + j] = s / self.gram[j * n + j];
+                }
+            }
+        }
+        // lambda = (C C')^{-1} (b - N' x0): forward then back substitution.
+        lambda.clear();
+        for (i, &id) in ids.iter().enumerate() {
+            let row = &self.gram[i * n..i * n + i];
+            let s = -cons.slack(id, x0) - dot(row, &lambda[..i]);
+            lambda.push(s / self.gram[i * n + i]);
+        }
+        for i in (0..k).rev() {
+            let mut s = lambda[i];
+            for (m, &lm) in lambda.iter().enumerate().take(k).skip(i + 1) {
+                s -= self.gram[m * n + i] * lm;
+            }
+            lambda[i] = s / self.gram[i * n + i];
+        }
+        if lambda[n_eq..].iter().any(|&l| l < -tol.dual) {
+            return false;
+        }
+        // x = x0 + J0 (V lambda).
+        self.w.fill(0.0);
+        for (j, &l) in lambda.iter().enumerate() {
+            for (wc, &vc) in self.w.iter_mut().zip(&self.v[j * n..(j + 1) * n]) {
+                *wc += l * vc;
+            }
+        }
+        x.copy_from_slice(x0);
+        hessian.add_j0_times(&self.w, x);
+        // Primal check: guessed rows hold with equality, every other row holds.
+        for (id, &guessed) in in_guess.iter().enumerate().take(cons.len()) {
+            let s = cons.slack(id, x);
+            let allowed = tol.primal * (1.0 + cons.get(id).rhs.abs());
+            if s < -allowed || (guessed && s > allowed) {
+                return false;
+            }
+        }
+        true
+    }
+}
