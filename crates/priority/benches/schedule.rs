@@ -1,8 +1,9 @@
 //! K(t) and rho(t) for 5 tasks (10 pairwise rows) at random times through overlapping events.
 
 use std::hint::black_box;
+use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use priority::{
     Event, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot, TaskSet,
     TransitionMethod,
@@ -44,7 +45,9 @@ fn bench(c: &mut Criterion) {
         let mut k = vec![0.0; s.n_rows() * s.n_tasks()];
         let mut rho = vec![0.0; s.n_tasks()];
         let mut i = 0;
-        c.bench_function(&format!("schedule_{name}_k_and_rho_5_tasks"), |b| {
+        let mut group = c.benchmark_group("schedule");
+        group.sampling_mode(SamplingMode::Flat);
+        group.bench_function(format!("{name}_k_and_rho_5_tasks"), |b| {
             b.iter(|| {
                 let t = times[i & 1023];
                 i += 1;
@@ -53,8 +56,22 @@ fn bench(c: &mut Criterion) {
                 black_box((&k, &rho));
             })
         });
+        group.finish();
     }
 }
 
-criterion_group!(benches, bench);
+/// Many short samples of equal size: on a shared, oversubscribed machine most of them run without
+/// being preempted, so the median reflects the code rather than the scheduler.
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(2000)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = bench
+}
 criterion_main!(benches);

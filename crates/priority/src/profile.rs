@@ -18,11 +18,16 @@ impl Profile {
     /// `sigma(s)` for `s` in `[0, 1]`; `s` outside is clamped, NaN reads as 0.
     #[inline]
     pub fn eval(self, s: f64) -> f64 {
-        let s = clamp_unit(s);
+        polynomial(&self.coefficients(), s)
+    }
+
+    /// `sigma(s) = c_1 s + c_2 s^2 + ... + c_5 s^5`: the coefficients `[c_1, .., c_5]`.
+    /// (Segments store them, so evaluating any profile is the same branch-free Horner scheme.)
+    pub(crate) fn coefficients(self) -> [f64; 5] {
         match self {
-            Profile::Linear => s,
-            Profile::Smoothstep => s * s * (3.0 - 2.0 * s),
-            Profile::Quintic => s * s * s * (10.0 + s * (-15.0 + 6.0 * s)),
+            Profile::Linear => [1.0, 0.0, 0.0, 0.0, 0.0],
+            Profile::Smoothstep => [0.0, 3.0, -2.0, 0.0, 0.0],
+            Profile::Quintic => [0.0, 0.0, 10.0, -15.0, 6.0],
         }
     }
 
@@ -45,16 +50,14 @@ impl Profile {
     }
 }
 
-/// Clamps to `[0, 1]`, mapping NaN to 0 (so that no NaN ever leaves a schedule).
+/// `sum_k c_k s^k` (k = 1..5) at `s` clamped to `[0, 1]`, NaN read as 0 (so that no NaN ever
+/// leaves a schedule); branch-free.
 #[inline]
-pub(crate) fn clamp_unit(s: f64) -> f64 {
-    if s >= 1.0 {
-        1.0
-    } else if s > 0.0 {
-        s
-    } else {
-        0.0
-    }
+pub(crate) fn polynomial(c: &[f64; 5], s: f64) -> f64 {
+    // Not `clamp`, which keeps NaN: `f64::max` returns the non-NaN operand, so NaN becomes 0.
+    #[allow(clippy::manual_clamp)]
+    let s = s.max(0.0).min(1.0);
+    s * (c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * c[4]))))
 }
 
 #[cfg(test)]

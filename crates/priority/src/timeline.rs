@@ -4,7 +4,7 @@
 //! ends) and holds `value(t) = base_k + slope_k * sigma_k((t - t0_k) / dur_k)` for a vector of
 //! `width` entries. A lookup is a binary search on `starts`.
 
-use crate::profile::Profile;
+use crate::profile::{polynomial, Profile};
 
 /// How segment `k` maps time to the fraction `sigma` in `[0, 1]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,7 +12,26 @@ struct Ramp {
     t0: f64,
     /// `1 / duration`, or 0 for a constant segment (then `sigma = 0` and `slope = 0`).
     inv_dur: f64,
-    profile: Profile,
+    /// The profile's polynomial coefficients ([`Profile::coefficients`]).
+    coefficients: [f64; 5],
+}
+
+impl Ramp {
+    fn new(t0: f64, duration: f64, profile: Profile) -> Self {
+        Self {
+            t0,
+            inv_dur: 1.0 / duration,
+            coefficients: profile.coefficients(),
+        }
+    }
+
+    fn hold(t0: f64) -> Self {
+        Self {
+            t0,
+            inv_dur: 0.0,
+            coefficients: [0.0; 5],
+        }
+    }
 }
 
 /// A sequence of segments of vectors of a fixed width.
@@ -32,11 +51,7 @@ impl Timeline {
         Self {
             width,
             starts: vec![f64::NEG_INFINITY],
-            ramps: vec![Ramp {
-                t0: 0.0,
-                inv_dur: 0.0,
-                profile: Profile::Linear,
-            }],
+            ramps: vec![Ramp::hold(0.0)],
             base: initial.to_vec(),
             slope: vec![0.0; width],
         }
@@ -54,16 +69,7 @@ impl Timeline {
     ) {
         if duration > 0.0 {
             let slope: Vec<f64> = to.iter().zip(from).map(|(b, a)| b - a).collect();
-            self.push(
-                start,
-                Ramp {
-                    t0: start,
-                    inv_dur: 1.0 / duration,
-                    profile,
-                },
-                from,
-                &slope,
-            );
+            self.push(start, Ramp::new(start, duration, profile), from, &slope);
         } else {
             self.push_hold(start, to);
         }
@@ -72,16 +78,7 @@ impl Timeline {
     /// From `start` on: the constant `value`.
     pub(crate) fn push_hold(&mut self, start: f64, value: &[f64]) {
         let zeros = vec![0.0; self.width];
-        self.push(
-            start,
-            Ramp {
-                t0: start,
-                inv_dur: 0.0,
-                profile: Profile::Linear,
-            },
-            value,
-            &zeros,
-        );
+        self.push(start, Ramp::hold(start), value, &zeros);
     }
 
     fn push(&mut self, start: f64, ramp: Ramp, base: &[f64], slope: &[f64]) {
@@ -106,11 +103,30 @@ impl Timeline {
     /// The segment in force at `t` as `(sigma, base, slope)`; NaN `t` reads as `-inf`.
     #[inline]
     pub(crate) fn at(&self, t: f64) -> (f64, &[f64], &[f64]) {
-        let k = self.starts.partition_point(|&s| s <= t).saturating_sub(1);
-        let ramp = self.ramps[k];
-        let sigma = ramp.profile.eval((t - ramp.t0) * ramp.inv_dur);
+        let k = self.locate(t);
+        let ramp = &self.ramps[k];
+        let sigma = polynomial(&ramp.coefficients, (t - ramp.t0) * ramp.inv_dur);
         let range = k * self.width..(k + 1) * self.width;
         (sigma, &self.base[range.clone()], &self.slope[range])
+    }
+
+    /// The last segment starting at or before `t` (0 for NaN, as `starts[0] = -inf`). A binary
+    /// search whose trip count depends only on the number of segments and whose step is a
+    /// conditional move: no mispredicted branches for times that jump around.
+    #[inline]
+    fn locate(&self, t: f64) -> usize {
+        let mut base = 0;
+        let mut len = self.starts.len();
+        while len > 1 {
+            let half = len / 2;
+            base = if self.starts[base + half] <= t {
+                base + half
+            } else {
+                base
+            };
+            len -= half;
+        }
+        base
     }
 
     /// Writes the value at `t` into `out` (length `width`).
@@ -138,6 +154,22 @@ impl Timeline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn locate_matches_a_linear_scan() {
+        let mut line = Timeline::constant(&[0.0]);
+        let starts = [0.0, 0.5, 0.5001, 1.0, 2.0, 2.5, 7.0];
+        for &s in &starts {
+            line.push_hold(s, &[s]);
+        }
+        for i in -20..200 {
+            let t = f64::from(i) * 0.04;
+            let expected = starts.iter().filter(|&&s| s <= t).count();
+            assert_eq!(line.locate(t), expected, "t = {t}");
+        }
+        assert_eq!(line.locate(f64::NAN), 0);
+        assert_eq!(line.locate(f64::INFINITY), starts.len());
+    }
 
     #[test]
     fn ramps_holds_and_replacement() {
