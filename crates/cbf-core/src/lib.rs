@@ -44,15 +44,10 @@
 //!
 //! ```
 //! use cbf_core::{BoxSet, CbfTask, ClassK, ControllerBuilder, FixedTarget, StateSelection, Tracking, VelocityResolved};
-//! # use priority::{InsertionForm, Prioritization};
-//! # struct NoPriorities;
-//! # impl Prioritization for NoPriorities {
-//! #     fn n_tasks(&self) -> usize { 1 }
-//! #     fn n_rows(&self) -> usize { 0 }
-//! #     fn k_at(&self, _t: f64, _k: &mut [f64]) {}
-//! #     fn rho_at(&self, _t: f64, rho: &mut [f64]) { rho.fill(1.0) }
-//! #     fn insertion_form(&self) -> InsertionForm { InsertionForm::Inert }
-//! # }
+//! use priority::{FixedPriority, InsertionForm, Stack};
+//!
+//! // One soft task (column 0 of K), alone on its level: no priority rows.
+//! let prio = FixedPriority::from_stack(&Stack::from_indices(vec![vec![0]], 1)?, 10.0, InsertionForm::Inert)?;
 //! let gamma = ClassK::linear(1.0)?;
 //! let reach = CbfTask::soft(StateSelection::new([0]), Tracking::new(1.0, FixedTarget::new([1.0])?)?, gamma.clone());
 //! let stay = CbfTask::safety(StateSelection::new([0]), BoxSet::new([-2.0], [0.5], 1.0)?, gamma);
@@ -60,7 +55,7 @@
 //!     .task("reach", reach)
 //!     .task("stay", stay)
 //!     .slack_weight(10.0)
-//!     .build::<qp_backends::ActiveSetSolver, _>(NoPriorities, Default::default())?;
+//!     .build::<qp_backends::ActiveSetSolver, _>(prio, Default::default())?;
 //! let mut x = [0.0];
 //! for k in 0..2000 {
 //!     let info = ctl.step(&x, k as f64 * 1e-3)?;
