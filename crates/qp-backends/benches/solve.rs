@@ -64,14 +64,16 @@ fn kernels(c: &mut Criterion) {
     let n = 10;
     let j = Mat::<f64>::from_fn(n, n, |i, k| 1.0 / (1.0 + i as f64 + 2.0 * k as f64));
     let v = Col::<f64>::from_fn(n, |i| (i as f64).sin());
+    let v_plain: Vec<f64> = v.iter().copied().collect();
+    let mut d_plain = vec![0.0; n];
     let mut d = Col::<f64>::zeros(n);
     c.bench_function("kernel/jt_n-plain-loops", |b| {
         b.iter(|| {
-            let v = black_box(&v);
-            for (k, dk) in d.iter_mut().enumerate() {
-                *dk = j.col(k).iter().zip(v.iter()).map(|(a, b)| a * b).sum();
+            let v = black_box(&v_plain);
+            for (k, dk) in d_plain.iter_mut().enumerate() {
+                *dk = j.col_as_slice(k).iter().zip(v).map(|(a, b)| a * b).sum();
             }
-            black_box(&d);
+            black_box(&d_plain);
         })
     });
     c.bench_function("kernel/jt_n-faer-matmul", |b| {

@@ -1,27 +1,4 @@
-//! The `clarabel` backend: Clarabel's interior-point method as a second, independent solver.
-//!
-//! The problem is handed over as `min 1/2 x'Px + q'x` s.t. `[A; G; bounds] x + s = [b; h; ...]`,
-//! `s` in `{0}^{m_eq} x R_+^{...}`, with:
-//!
-//! * every row normalised to unit norm (as the active-set backend does), so that rows of norm
-//!   1e-3 next to rows of norm 1e3 are equally well conditioned;
-//! * rows that bind nothing left out (`h_i = +inf`, infinite bounds, all-zero rows that hold);
-//!   an all-zero row that fails gives [`QpStatus::Infeasible`] without calling Clarabel. Infinite
-//!   right-hand sides never reach Clarabel, which avoids its wrong `DualInfeasible` verdicts on
-//!   infinite bounds with presolve off;
-//! * inequality rows and bounds looser than [`LOOSE_RHS`] after normalisation left out too: they
-//!   bind only where `|x| > 1e12`, and Clarabel loses its way on right-hand sides near `1e16`
-//!   (a joint-limit row whose gradient vanishes, `1e-17 u_i <= 1`, is one);
-//! * presolve off (there is nothing left for it to remove) and verbose output off.
-//!
-//! Clarabel builds its own sparse matrices, so this backend allocates on every solve.
-//!
-//! Statuses: `Solved` is [`QpStatus::Optimal`]; `PrimalInfeasible` / `AlmostPrimalInfeasible` are
-//! [`QpStatus::Infeasible`]; `DualInfeasible` / `AlmostDualInfeasible` are [`QpStatus::Unbounded`]
-//! (possible only when `P` is singular); `MaxIterations` / `MaxTime` are
-//! [`QpStatus::IterationLimit`]; everything else (including `AlmostSolved`, reduced accuracy) is
-//! [`QpStatus::NumericalTrouble`]. Whatever the status, `x` is Clarabel's last iterate when finite,
-//! zeros otherwise.
+//! The `clarabel` backend; documented on [`ClarabelSolver`].
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -69,7 +46,30 @@ enum Origin {
     Upper(usize),
 }
 
-/// The Clarabel backend. Holds only its settings and dimensions; each solve builds Clarabel's data.
+/// The `clarabel` backend: Clarabel's interior-point method as a second, independent solver.
+///
+/// The problem is handed over as `min 1/2 x'Px + q'x` s.t. `[A; G; bounds] x + s = [b; h; ...]`,
+/// `s` in `{0}^{m_eq} x R_+^{...}`, with:
+///
+/// * every row normalised to unit norm (as the active-set backend does), so that rows of norm
+///   1e-3 next to rows of norm 1e3 are equally well conditioned;
+/// * rows that bind nothing left out (`h_i = +inf`, infinite bounds, all-zero rows that hold);
+///   an all-zero row that fails gives [`QpStatus::Infeasible`] without calling Clarabel. Infinite
+///   right-hand sides never reach Clarabel, which avoids its wrong `DualInfeasible` verdicts on
+///   infinite bounds with presolve off;
+/// * inequality rows and bounds looser than [`LOOSE_RHS`] after normalisation left out too: they
+///   bind only where `|x| > 1e12`, and Clarabel loses its way on right-hand sides near `1e16`
+///   (a joint-limit row whose gradient vanishes, `1e-17 u_i <= 1`, is one);
+/// * presolve off (there is nothing left for it to remove) and verbose output off.
+///
+/// Clarabel builds its own sparse matrices, so this backend allocates on every solve.
+///
+/// Statuses: `Solved` is [`QpStatus::Optimal`]; `PrimalInfeasible` / `AlmostPrimalInfeasible` are
+/// [`QpStatus::Infeasible`]; `DualInfeasible` / `AlmostDualInfeasible` are [`QpStatus::Unbounded`]
+/// (possible only when `P` is singular); `MaxIterations` / `MaxTime` are
+/// [`QpStatus::IterationLimit`]; everything else (including `AlmostSolved`, reduced accuracy) is
+/// [`QpStatus::NumericalTrouble`]. Whatever the status, `x` is Clarabel's last iterate when finite,
+/// zeros otherwise.
 #[derive(Debug, Clone)]
 pub struct ClarabelSolver {
     dims: QpDims,

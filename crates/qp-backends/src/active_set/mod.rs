@@ -1,42 +1,4 @@
-//! The `active-set` backend: a dense dual active-set method of the Goldfarb-Idnani family for
-//! strictly convex QPs (`P` symmetric positive definite).
-//!
-//! # Method
-//!
-//! Every row is normalised into `n' x >= b` with `|n| = 1` (see the `constraints` module). The
-//! method starts at the unconstrained minimiser `x0 = -P^{-1} q` (for the controller's QP,
-//! `q = 0` and `x0 = 0`) with an empty working set, and repeats:
-//!
-//! 1. pick the most violated row `p` (largest `-(n_p' x - b_p)` beyond
-//!    `primal_tol * (1 + |b_p|)`); if none, `x` is optimal;
-//! 2. step along the primal direction `z` (which keeps the working set's rows fixed) and the dual
-//!    direction `r`, as far as the first of: `p` becomes satisfied (full step, `p` joins the working
-//!    set) or a working multiplier reaches zero (partial step, that row leaves); repeat 2 until `p`
-//!    has joined;
-//! 3. if `z = 0` and no multiplier blocks, the rows are contradictory: [`QpStatus::Infeasible`].
-//!
-//! Every iterate is the minimiser over its working set with non-negative multipliers, so the
-//! returned `x` is always the optimum of a relaxation of the problem, and it is finite.
-//! Equalities enter first and never leave. The working-set factorisation (`factor` module) is
-//! updated by Givens rotations in `O(n^2)` per change.
-//!
-//! # Warm start
-//!
-//! With [`ActiveSetSettings::warm_start`] (the default) a solve first tries the working set of the
-//! previous optimal solve (or the one given to [`WarmStart::warm_start_from`]): one
-//! equality-constrained solve over those rows, accepted only if it satisfies the KKT conditions
-//! (module `guess`). A control loop whose active set does not change thus needs no dual iteration
-//! at all (`iterations = 0`). When the guess fails, the method above runs from `x0`, taking the
-//! guessed rows first whenever they are violated; a wrong guess costs time, never accuracy.
-//!
-//! # Statuses and `x`
-//!
-//! * `Optimal`: `x` satisfies every row within `primal_tol * (1 + |b|)` (normalised rows).
-//! * `Infeasible`: `x` is the last iterate (the optimum over the working set at the moment the
-//!   contradiction was found), or `-P^{-1} q` when an all-zero row fails.
-//! * `IterationLimit` (after `max_iter` working-set changes, the guard against cycling on degenerate
-//!   data): `x` is the last iterate.
-//! * `NumericalTrouble`: a non-finite number appeared; `x` is set to zeros.
+//! The `active-set` backend; the method is documented on [`ActiveSetSolver`].
 
 mod constraints;
 mod factor;
@@ -113,7 +75,46 @@ impl ActiveSetSettings {
     }
 }
 
-/// The dual active-set backend (see the [module docs](self)). Allocates in [`QpSolver::new`] only.
+/// The `active-set` backend: a dense dual active-set method of the Goldfarb-Idnani family for
+/// strictly convex QPs (`P` symmetric positive definite).
+///
+/// # Method
+///
+/// Every row is normalised into `n' x >= b` with `|n| = 1` (inequalities `c'x <= h` as
+/// `-c/|c|`, equalities and bounds alike). The
+/// method starts at the unconstrained minimiser `x0 = -P^{-1} q` (for the controller's QP,
+/// `q = 0` and `x0 = 0`) with an empty working set, and repeats:
+///
+/// 1. pick the most violated row `p` (largest `-(n_p' x - b_p)` beyond
+///    `primal_tol * (1 + |b_p|)`); if none, `x` is optimal;
+/// 2. step along the primal direction `z` (which keeps the working set's rows fixed) and the dual
+///    direction `r`, as far as the first of: `p` becomes satisfied (full step, `p` joins the working
+///    set) or a working multiplier reaches zero (partial step, that row leaves); repeat 2 until `p`
+///    has joined;
+/// 3. if `z = 0` and no multiplier blocks, the rows are contradictory: [`QpStatus::Infeasible`].
+///
+/// Every iterate is the minimiser over its working set with non-negative multipliers, so the
+/// returned `x` is always the optimum of a relaxation of the problem, and it is finite.
+/// Equalities enter first and never leave. The working-set factorisation `L^{-1} N = Q [R; 0]`
+/// (kept as `J = L^{-T} Q` and `R`) is updated by Givens rotations in `O(n^2)` per change.
+///
+/// # Warm start
+///
+/// With [`ActiveSetSettings::warm_start`] (the default) a solve first tries the working set of the
+/// previous optimal solve (or the one given to [`WarmStart::warm_start_from`]): one
+/// equality-constrained solve over those rows, accepted only if it satisfies the KKT conditions
+/// (`V = J0' N`, `(V'V) lambda = b - N'x0`, `x = x0 + J0 V lambda`, with `J0 J0' = P^{-1}`). A control loop whose active set does not change thus needs no dual iteration
+/// at all (`iterations = 0`). When the guess fails, the method above runs from `x0`, taking the
+/// guessed rows first whenever they are violated; a wrong guess costs time, never accuracy.
+///
+/// # Statuses and `x`
+///
+/// * `Optimal`: `x` satisfies every row within `primal_tol * (1 + |b|)` (normalised rows).
+/// * `Infeasible`: `x` is the last iterate (the optimum over the working set at the moment the
+///   contradiction was found), or `-P^{-1} q` when an all-zero row fails.
+/// * `IterationLimit` (after `max_iter` working-set changes, the guard against cycling on degenerate
+///   data): `x` is the last iterate.
+/// * `NumericalTrouble`: a non-finite number appeared; `x` is set to zeros.
 #[derive(Debug, Clone)]
 pub struct ActiveSetSolver {
     dims: QpDims,
