@@ -1,5 +1,5 @@
-//! A fused `sin_cos` for joint angles: one range reduction and two short polynomials, about
-//! three times cheaper than `f64::sin_cos` (which calls `sin` and `cos` separately).
+//! A fused `sin_cos` for joint angles: one range reduction and two short polynomials, inlined
+//! in the forward pass (`f64::sin_cos` calls into libm).
 //!
 //! The kernels are fdlibm's `__kernel_sin` and `__kernel_cos` minimax polynomials on
 //! `[-pi/4, pi/4]` (error below 1 ulp; Sun Microsystems, freely redistributable); the reduction
