@@ -64,8 +64,9 @@ pub struct TaskReport<'a> {
     pub h: &'a [f64],
     /// `a . u - b` per row at the command `u`: `>= 0` means the unrelaxed CBF condition holds.
     pub row_value: &'a [f64],
-    /// Whether each row binds at the command (its QP constraint holds with equality, relative
-    /// tolerance 1e-7).
+    /// Whether each row binds at the command: its QP constraint holds with equality (relative
+    /// tolerance 1e-7) and it involves `u` (a row that reduces to `delta >= 0`, such as a
+    /// degenerate row on target or an Inert row at `rho = 0`, is never active).
     pub active: &'a [bool],
     /// The task's slack (0 for safety tasks).
     pub delta: f64,

@@ -8,7 +8,8 @@ mod common;
 use cbf_core::{ControllerBuilder, VelocityResolved};
 use common::{track, track_affine, ConstPriority};
 use priority::{
-    Event, InsertionForm, Profile, Schedule, ScheduleSpec, Slot, TaskSet, TransitionMethod,
+    Event, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot, TaskSet,
+    TransitionMethod,
 };
 use qp_backends::ActiveSetSolver;
 
@@ -56,8 +57,15 @@ fn collect(
     mut ctl: cbf_core::Controller<VelocityResolved, ActiveSetSolver, Schedule>,
 ) -> (Vec<[f64; 3]>, Vec<f64>) {
     let (mut x, mut us, mut slacks) = ([0.0; 3], Vec::new(), Vec::new());
+    let inert = ctl.prioritization().insertion_form() == InsertionForm::Inert;
     for k in 0..STEPS {
         assert!(ctl.step(&x, k as f64 * DT).unwrap().is_solved());
+        if inert && k < before_insertion() {
+            assert!(
+                !ctl.report(1).unwrap().active[0],
+                "an inert row is never active"
+            );
+        }
         slacks.push(ctl.report(1).unwrap().delta);
         us.push(advance(&mut x, ctl.u()));
     }

@@ -36,7 +36,9 @@ fn three_soft_tasks_in_strict_order_t1_t3_t2() {
     );
     assert!(d[0] <= d[2] / KAPPA + TOL, "T1 above T3: {d:?}");
     assert!(d[2] <= d[1] / KAPPA + TOL, "T3 above T2: {d:?}");
-    // Every soft row holds with its slack: a.u - b + delta >= 0.
+    // Every soft row holds with its slack, a.u - b + delta >= 0. The top task's row binds; a
+    // lower task's slack may be set by its K row alone (delta_3 >= kappa delta_1), its own row slack.
+    assert!(ctl.report(0).unwrap().active[0]);
     for r in ctl.reports() {
         assert!(r.row_value[0] + r.delta >= -TOL, "{}: {:?}", r.name, r);
     }
