@@ -8,12 +8,42 @@ mod common;
 use cbf_core::{
     BoxSet, CbfTask, ClassK, ControllerBuilder, Criticality, StateSelection, VelocityResolved,
 };
-use common::{track, ConstPriority};
+use common::track;
+use priority::{FixedPriority, InsertionForm, Stack};
 use qp_backends::ActiveSetSolver;
 
 const KAPPA: f64 = 10.0;
 /// Solver tolerance for row checks (active-set primal tolerance is 1e-9 relative).
 const TOL: f64 = 1e-8;
+
+/// The priority crate's fixed stack (levels of soft-task indices, highest first), chain K.
+fn stack(levels: Vec<Vec<usize>>, n_tasks: usize) -> FixedPriority {
+    FixedPriority::from_stack(
+        &Stack::from_indices(levels, n_tasks).unwrap(),
+        KAPPA,
+        InsertionForm::Inert,
+    )
+    .unwrap()
+}
+
+#[test]
+fn same_level_tasks_are_not_ranked_between_themselves() {
+    // T1 above {T2, T3}: two rows, none between T2 and T3.
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .task("t1", track(&[0, 1], &[1.0, 0.0], 1.0, 1.0))
+        .task("t2", track(&[0, 1], &[-1.0, 0.0], 1.0, 1.0))
+        .task("t3", track(&[0, 1], &[0.0, -1.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(stack(vec![vec![0], vec![1, 2]], 3), Default::default())
+        .unwrap();
+    assert!(ctl.step(&[0.1, 0.2], 0.0).unwrap().is_solved());
+    let d = ctl.slacks();
+    assert!(
+        d[0] <= d[1] / KAPPA + TOL && d[0] <= d[2] / KAPPA + TOL,
+        "{d:?}"
+    );
+    // Without a row between them, T2 and T3 are not forced a kappa apart either way.
+    assert!(d[1] < KAPPA * d[2] && d[2] < KAPPA * d[1], "{d:?}");
+}
 
 #[test]
 fn three_soft_tasks_in_strict_order_t1_t3_t2() {
@@ -23,7 +53,7 @@ fn three_soft_tasks_in_strict_order_t1_t3_t2() {
         .task("t2", track(&[0, 1], &[-1.0, 0.0], 1.0, 1.0))
         .task("t3", track(&[0, 1], &[0.0, -1.0], 1.0, 1.0))
         .build::<ActiveSetSolver, _>(
-            ConstPriority::chain(&[0, 2, 1], 3, KAPPA),
+            stack(vec![vec![0], vec![2], vec![1]], 3),
             Default::default(),
         );
     let mut ctl = ctl.unwrap();
@@ -57,7 +87,10 @@ fn one_safety_and_two_prioritised_soft_tasks_in_both_orders() {
             .task("limits", safety)
             .task("right", track(&[0], &[1.0], 1.0, 1.0))
             .task("left", track(&[0], &[-1.0], 1.0, 1.0))
-            .build::<ActiveSetSolver, _>(ConstPriority::chain(&order, 2, KAPPA), Default::default())
+            .build::<ActiveSetSolver, _>(
+                stack(order.iter().map(|&t| vec![t]).collect(), 2),
+                Default::default(),
+            )
             .unwrap();
         let x = [0.45, 0.0];
         assert!(ctl.step(&x, 0.0).unwrap().is_solved());
@@ -95,7 +128,7 @@ fn two_safety_tasks_and_one_soft() {
         .task("box", box_task)
         .task("ball", ball)
         .task("reach", track(&[0, 1], &[2.0, 2.0], 1.0, 1.0))
-        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .build::<ActiveSetSolver, _>(stack(vec![vec![0]], 1), Default::default())
         .unwrap();
     let mut x = [0.0, 0.0];
     let dt = 1e-3;
