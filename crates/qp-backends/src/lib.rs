@@ -56,10 +56,29 @@
 //! # Linear algebra: faer's storage, plain-loop kernels
 //!
 //! The active-set backend keeps its factors (`L^{-T}`, the working-set basis `J`, the triangle
-//! `R`) in faer `Mat`s, whose columns are contiguous, and runs every kernel (the
-//! Cholesky of a dense `P`, `J' n`, Givens rotations, back substitution) as plain loops over those
-//! column slices. At n = 10 a call into faer's general routines costs more than the arithmetic;
-//! the bench `kernel/*` in `benches/solve.rs` measures `J' n` both ways (figures below).
+//! `R`) in faer `Mat`s, whose columns are contiguous, and runs every kernel (the Cholesky of a
+//! dense `P`, `J' n`, Givens rotations, back substitution, the warm-start Gram solve) as plain
+//! loops over those column slices. The loops exploit what a general routine cannot see: unit
+//! normals (single-variable rows and bounds cost `O(n)`), a diagonal or triangular `L^{-T}`, and
+//! the shrinking null-space block; and they need no scratch stack. Measured on the dense kernel
+//! itself (`kernel/*` in `benches/solve.rs`, `J' n` at n = 10), faer's `matmul` is not slower:
+//! 212 ns against 238 ns for the plain loop, on a machine shared by several builds (load average
+//! about 10 on 2 cores, so absolute figures are inflated several times). The choice rests on the
+//! structure above, not on that kernel.
+//!
+//! # Measured speed
+//!
+//! `cargo bench -p qp-backends --bench solve --all-features -- --warm-up-time 1 --measurement-time 3`,
+//! controller's QP (7 + 3 variables, 12 rows), medians, same run, same loaded machine as above:
+//!
+//! | bench                         | median    | vs Clarabel |
+//! |-------------------------------|-----------|-------------|
+//! | `controller/active-set-warm`  | 3.1 us    | 1/82        |
+//! | `controller/active-set-cold`  | 5.4 us    | 1/47        |
+//! | `controller/clarabel`         | 254 us    | 1           |
+//!
+//! The targets (warm <= 0.5 us, cold <= 1.5 us) were not demonstrated under that load; rerun the
+//! bench on an idle machine before quoting absolute figures.
 //!
 //! # Example
 //!
