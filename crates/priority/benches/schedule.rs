@@ -5,8 +5,8 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use priority::{
-    Event, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot, TaskSet,
-    TransitionMethod,
+    Event, FixedPriority, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot,
+    TaskSet, TransitionMethod,
 };
 use test_kit::SplitMix64;
 
@@ -69,9 +69,33 @@ fn config() -> Criterion {
         .measurement_time(Duration::from_secs(2))
 }
 
+/// Reference point for the harness overhead on this machine: a constant K of the same size.
+fn bench_fixed(c: &mut Criterion) {
+    let stack =
+        priority::Stack::from_indices(vec![vec![0], vec![1], vec![2, 3], vec![4]], 5).unwrap();
+    let fixed = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let mut rng = SplitMix64::new(42);
+    let times: Vec<f64> = (0..1024).map(|_| rng.uniform(-1.0, 13.0)).collect();
+    let mut k = vec![0.0; fixed.n_rows() * fixed.n_tasks()];
+    let mut rho = vec![0.0; fixed.n_tasks()];
+    let mut i = 0;
+    let mut group = c.benchmark_group("schedule");
+    group.sampling_mode(SamplingMode::Flat);
+    group.bench_function("fixed_k_and_rho_5_tasks", |b| {
+        b.iter(|| {
+            let t = times[i & 1023];
+            i += 1;
+            fixed.k_at(black_box(t), &mut k);
+            fixed.rho_at(black_box(t), &mut rho);
+            black_box((&k, &rho));
+        })
+    });
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench
+    targets = bench, bench_fixed
 }
 criterion_main!(benches);

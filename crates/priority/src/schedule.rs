@@ -37,7 +37,7 @@ pub struct Schedule {
     pairs: Vec<(usize, usize)>,
     method: TransitionMethod,
     insertion_form: InsertionForm,
-    /// Two entries per pair: `K[r][i]` and `K[r][j]`.
+    /// `K` row-major, dense (zeros stored: one fused multiply-add per entry at evaluation).
     k_line: Timeline,
     rho_line: Timeline,
     breakpoints: Vec<f64>,
@@ -74,7 +74,9 @@ impl Schedule {
         };
         let phases0 = stack_phases(&initial, &pairs);
         let mut rho_line = Timeline::constant(&presence(&initial));
-        let mut k_line = Timeline::constant(&path_rows(&phases0, kappa));
+        let n = spec.tasks.len();
+        let k_of = |phases: &[f64]| dense(&pairs, n, &path_rows(phases, kappa));
+        let mut k_line = Timeline::constant(&k_of(&phases0));
         let mut phase_line = Timeline::constant(&phases0);
 
         for (g, tr) in transitions.iter().enumerate() {
@@ -93,7 +95,7 @@ impl Schedule {
             emit(&mut rho_line, t + tau, 0.0, &rho_to, &rho_to);
 
             let phases_to = stack_phases(&tr.target, &pairs);
-            let k_to = path_rows(&phases_to, kappa);
+            let k_to = k_of(&phases_to);
             match spec.method {
                 TransitionMethod::Jump => emit(&mut k_line, t, 0.0, &k_to, &k_to),
                 TransitionMethod::Linear => {
@@ -114,13 +116,7 @@ impl Schedule {
                     for (on, a, b) in [(stages[0], &from, &mid), (stages[1], &mid, &phases_to)] {
                         if on {
                             emit(&mut phase_line, start, stage_tau, a, b);
-                            emit(
-                                &mut k_line,
-                                start,
-                                stage_tau,
-                                &path_rows(a, kappa),
-                                &path_rows(b, kappa),
-                            );
+                            emit(&mut k_line, start, stage_tau, &k_of(a), &k_of(b));
                             start += stage_tau;
                         }
                     }
@@ -189,19 +185,7 @@ impl Prioritization for Schedule {
             self.pairs.len() * n,
             "k_at: K buffer must be n_rows x n_tasks"
         );
-        if n == 0 {
-            return;
-        }
-        let (sigma, base, slope) = self.k_line.at(t);
-        let rows = k
-            .chunks_exact_mut(n)
-            .zip(&self.pairs)
-            .zip(base.chunks_exact(2).zip(slope.chunks_exact(2)));
-        for ((row, &(i, j)), (b, s)) in rows {
-            row.fill(0.0);
-            row[i] = b[0] + s[0] * sigma;
-            row[j] = b[1] + s[1] * sigma;
-        }
+        self.k_line.eval(t, k);
     }
 
     /// # Panics
@@ -222,6 +206,16 @@ impl Prioritization for Schedule {
     fn insertion_form(&self) -> InsertionForm {
         self.insertion_form
     }
+}
+
+/// `K` row-major from two entries per pair (`K[r][i]`, `K[r][j]` for pair `r = (i, j)`).
+fn dense(pairs: &[(usize, usize)], n: usize, pair_entries: &[f64]) -> Vec<f64> {
+    let mut k = vec![0.0; pairs.len() * n];
+    for (r, &(i, j)) in pairs.iter().enumerate() {
+        k[r * n + i] = pair_entries[2 * r];
+        k[r * n + j] = pair_entries[2 * r + 1];
+    }
+    k
 }
 
 /// The phases after the release stage: every pair whose relation must end or flip sign goes to 0,
