@@ -9,7 +9,7 @@ use cbf_core::{
 };
 use criterion::{criterion_group, criterion_main, Criterion};
 use priority::{FixedPriority, InsertionForm, Stack};
-use qp_backends::ActiveSetSolver;
+use qp_backends::{ActiveSetSolver, QpDims, QpSolution, QpSolver};
 use std::hint::black_box;
 
 const Q_MIN: [f64; 7] = [
@@ -71,5 +71,27 @@ fn bench_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_step);
+/// The QP of the same step alone, solved by a second (warm-started) active-set solver: the share
+/// of `step` spent in the backend.
+fn bench_solve_only(c: &mut Criterion) {
+    let mut ctl = controller();
+    let mut q = READY;
+    q[0] = 0.2;
+    q[3] = -2.0;
+    ctl.step(&q, 0.0).unwrap();
+    let qp = ctl.last_qp();
+    let dims = QpDims {
+        n: qp.p.nrows(),
+        m_ineq: qp.g.nrows(),
+        m_eq: 0,
+    };
+    let mut solver = ActiveSetSolver::new(dims, Default::default()).unwrap();
+    let mut out = QpSolution::new(dims);
+    solver.solve(&qp, &mut out).unwrap();
+    c.bench_function("solve_only_paper_config", |b| {
+        b.iter(|| black_box(solver.solve(black_box(&qp), &mut out).unwrap().iterations))
+    });
+}
+
+criterion_group!(benches, bench_step, bench_solve_only);
 criterion_main!(benches);
