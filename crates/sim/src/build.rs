@@ -92,27 +92,15 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
     let insertion = options.insertion.unwrap_or(scenario.insertion);
 
     let mut cache = KinematicsCache::new(&chain);
-    chain.forward(&scenario.q0, &mut cache).map_err(|e| {
-        scenario.error(
-            "robot.q0",
-            Problem::Robot {
-                reason: e.to_string(),
-            },
-        )
-    })?;
+    chain
+        .forward(&scenario.q0, &mut cache)
+        .map_err(|e| scenario.error("robot.q0", Problem::Kinematics(e)))?;
     let system = RobotSystem::new(chain.clone());
     let mut builder = ControllerBuilder::new(system).slack_weight(scenario.l);
     for (i, task) in scenario.tasks.iter().enumerate() {
         let field = |f: &str| format!("tasks[{i}].{f}");
-        let bad = |f: &str, e: &dyn std::fmt::Display| {
-            scenario.error(
-                field(f),
-                Problem::Controller {
-                    reason: e.to_string(),
-                },
-            )
-        };
-        let gamma = ClassK::linear(task.alpha).map_err(|e| bad("alpha", &e))?;
+        let bad = |f: &str, e| scenario.error(field(f), Problem::Controller(e));
+        let gamma = ClassK::linear(task.alpha).map_err(|e| bad("alpha", e))?;
         let tool = |offset: &[f64; 3]| {
             IsometryMatrix3::from_parts(
                 Translation3::new(offset[0], offset[1], offset[2]),
@@ -121,7 +109,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
         };
         builder = match &task.kind {
             TaskParams::JointLimits => {
-                let limits = joint_limits(&chain, task.gain, gamma).map_err(|e| bad("gain", &e))?;
+                let limits = joint_limits(&chain, task.gain, gamma).map_err(|e| bad("gain", e))?;
                 builder.task(&task.name, limits)
             }
             TaskParams::JointPosture { target } => {
@@ -135,14 +123,14 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
                     ));
                 }
                 let barrier =
-                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", &e))?;
+                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", e))?;
                 let output = cbf_core::StateSelection::new((0..n).collect::<Vec<_>>());
                 builder.task(&task.name, criticality(task.safety, output, barrier, gamma))
             }
             TaskParams::EePosition { target, offset } => {
                 let frame = chain.tip_frame().offset_by(tool(offset));
                 let barrier =
-                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", &e))?;
+                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", e))?;
                 builder.task(
                     &task.name,
                     criticality(task.safety, FramePosition::new(frame), barrier, gamma),
@@ -155,7 +143,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
             } => {
                 let frame = chain.tip_frame().offset_by(tool(offset));
                 let barrier = cbf_core::BallSet::new(center.to_vec(), *radius, task.gain)
-                    .map_err(|e| bad("radius", &e))?;
+                    .map_err(|e| bad("radius", e))?;
                 builder.task(
                     &task.name,
                     criticality(task.safety, FramePosition::new(frame), barrier, gamma),
@@ -177,16 +165,11 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
                     robot_kin::KinError::PointNotInFront { depth } => {
                         scenario.error(field("point"), Problem::BehindCamera { depth })
                     }
-                    other => scenario.error(
-                        field("point"),
-                        Problem::Robot {
-                            reason: other.to_string(),
-                        },
-                    ),
+                    other => scenario.error(field("point"), Problem::Kinematics(other)),
                 })?;
                 let barrier =
-                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", &e))?;
-                let feature = PointFeature::new(camera, *point).map_err(|e| bad("point", &e))?;
+                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", e))?;
+                let feature = PointFeature::new(camera, *point).map_err(|e| bad("point", e))?;
                 builder.task(
                     &task.name,
                     criticality(task.safety, feature, barrier, gamma),
@@ -198,15 +181,11 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
     let settings = AnySettings::for_backend(backend);
     let mut controller = builder
         .build::<AnySolver, _>(schedule, settings)
-        .map_err(|e| {
-            scenario.error(
-                "tasks",
-                Problem::Controller {
-                    reason: e.to_string(),
-                },
-            )
-        })?;
-    controller.enable_warm_start();
+        .map_err(|e| scenario.error("tasks", Problem::Controller(e)))?;
+    if backend.name() == "active-set" {
+        // Warm starts help an active-set method; an interior-point method starts afresh anyway.
+        controller.enable_warm_start();
+    }
     Ok(Built {
         controller,
         backend: backend.name(),
@@ -237,14 +216,8 @@ fn chain(scenario: &Scenario) -> Result<SerialChain, ScenarioError> {
                     },
                 ));
             }
-            SerialChain::from_urdf_file(path, base, tip).map_err(|e| {
-                scenario.error(
-                    "robot.urdf",
-                    Problem::Robot {
-                        reason: e.to_string(),
-                    },
-                )
-            })
+            SerialChain::from_urdf_file(path, base, tip)
+                .map_err(|e| scenario.error("robot.urdf", Problem::Urdf(e)))
         }
     }
 }
@@ -262,14 +235,7 @@ fn schedule(
         .filter(|t| !t.safety)
         .map(|t| t.name.as_str())
         .collect();
-    let bad = |e: priority::PriorityError| {
-        scenario.error(
-            "events",
-            Problem::Controller {
-                reason: e.to_string(),
-            },
-        )
-    };
+    let bad = |e| scenario.error("events", Problem::Schedule(e));
     let tasks = TaskSet::new(soft.iter().copied()).map_err(bad)?;
     let name = |i: usize| scenario.tasks[i].name.clone();
     let events = scenario

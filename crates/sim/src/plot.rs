@@ -1,5 +1,7 @@
-//! The paper's Fig. 3 for a run: `h` of every task (top), the joint velocities (middle) and the
-//! slacks (bottom) against time, with a vertical line at every event, as PNG and SVG.
+//! The paper's Fig. 3 for a run, as PNG and SVG, against time with a vertical line at every event:
+//! `h` of every task (top, linear as in the paper); the soft tasks' `|h|` on a log scale (the
+//! priority effect spans orders of magnitude that a linear axis flattens); the joint velocities;
+//! the slacks (bottom).
 //!
 //! Text is drawn with the DejaVu Sans font embedded in the binary, so plots render on a machine
 //! without any font installed. Long runs are thinned to at most [`MAX_POINTS`] points per curve by
@@ -13,6 +15,9 @@ use std::sync::Once;
 
 /// Points kept per curve (each bucket contributes its minimum and maximum).
 pub const MAX_POINTS: usize = 4000;
+
+/// Smallest `|h|` shown on the log panel (an `h` of exactly 0 is drawn there).
+const LOG_FLOOR: f64 = 1e-12;
 
 const FONT: &str = "sans-serif";
 static DEJAVU: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -28,9 +33,10 @@ pub struct PlotError {
     pub message: String,
 }
 
-/// One curve: a legend label and its points.
+/// One curve: a legend label, a colour index and its points.
 struct Series {
     label: String,
+    color: usize,
     points: Vec<(f64, f64)>,
 }
 
@@ -39,6 +45,8 @@ struct Panel {
     title: String,
     y_desc: &'static str,
     series: Vec<Series>,
+    /// The y values are `log10` of the quantity: ticks are labelled `10^y`.
+    log10: bool,
 }
 
 /// What the figure shows.
@@ -62,44 +70,50 @@ impl Figure {
         let steps = trace.len();
         let duration = if steps > 0 { trace.t(steps - 1) } else { 0.0 };
         let names = trace.task_names();
-        let curve = |label: String, value: &dyn Fn(usize) -> f64| Series {
+        let curve = |label: String, color: usize, value: &dyn Fn(usize) -> f64| Series {
             label,
+            color,
             points: thin(steps, |k| (trace.t(k), value(k))),
         };
         let h = names
             .iter()
             .enumerate()
-            .map(|(m, n)| curve(format!("h_{n} ({})", units[m]), &|k| trace.h(k)[m]))
+            .map(|(m, n)| curve(format!("h_{n} ({})", units[m]), m, &|k| trace.h(k)[m]))
+            .collect();
+        let soft_tasks = || names.iter().enumerate().filter(|(m, _)| soft[*m]);
+        let log_h = soft_tasks()
+            .map(|(m, n)| {
+                curve(format!("|h_{n}|"), m, &|k| {
+                    trace.h(k)[m].abs().max(LOG_FLOOR).log10()
+                })
+            })
             .collect();
         let u = (0..trace.n_joints())
-            .map(|j| curve(format!("u{j}"), &|k| trace.u(k)[j]))
+            .map(|j| curve(format!("u{j}"), j, &|k| trace.u(k)[j]))
             .collect();
-        let delta = names
-            .iter()
-            .enumerate()
-            .filter(|(m, _)| soft[*m])
-            .map(|(m, n)| curve(format!("delta_{n}"), &|k| trace.delta(k)[m]))
+        let delta = soft_tasks()
+            .map(|(m, n)| curve(format!("delta_{n}"), m, &|k| trace.delta(k)[m]))
             .collect();
+        let panel = |title: &str, y_desc, series, log10| Panel {
+            title: title.to_owned(),
+            y_desc,
+            series,
+            log10,
+        };
         Self {
             title: title.to_owned(),
             duration,
             events,
             panels: vec![
-                Panel {
-                    title: "task barrier functions h".into(),
-                    y_desc: "h (task units)",
-                    series: h,
-                },
-                Panel {
-                    title: "commanded joint velocities".into(),
-                    y_desc: "u (rad/s)",
-                    series: u,
-                },
-                Panel {
-                    title: "slack variables".into(),
-                    y_desc: "delta (task units/s)",
-                    series: delta,
-                },
+                panel("task barrier functions h", "h (task units)", h, false),
+                panel(
+                    "soft tasks: distance to their set, |h| (log scale)",
+                    "|h| (task units)",
+                    log_h,
+                    true,
+                ),
+                panel("commanded joint velocities", "u (rad/s)", u, false),
+                panel("slack variables", "delta (task units/s)", delta, false),
             ],
         }
     }
@@ -176,6 +190,13 @@ impl Figure {
             .configure_mesh()
             .x_desc("time t (s)")
             .y_desc(panel.y_desc)
+            .y_label_formatter(&|y: &f64| {
+                if panel.log10 {
+                    format!("{:.0e}", 10f64.powf(*y))
+                } else {
+                    tick_label(*y)
+                }
+            })
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
             .light_line_style(BLACK.mix(0.06))
@@ -186,10 +207,10 @@ impl Figure {
                 BLACK.mix(0.45).stroke_width(1),
             )))?;
         }
-        for (i, s) in panel.series.iter().enumerate() {
+        for s in &panel.series {
             chart.draw_series(LineSeries::new(
                 s.points.iter().copied(),
-                color(i).stroke_width(2),
+                color(s.color).stroke_width(2),
             ))?;
         }
         Ok(())
@@ -205,11 +226,25 @@ fn draw_legend<DB: DrawingBackend>(
         let y = 40 + 20 * i as i32;
         area.draw(&PathElement::new(
             vec![(6, y + 7), (30, y + 7)],
-            color(i).stroke_width(3),
+            color(s.color).stroke_width(3),
         ))?;
         area.draw_text(&s.label, &style, (36, y))?;
     }
     Ok(())
+}
+
+/// A short label for a tick at `y`: four significant decimals, no float noise.
+fn tick_label(y: f64) -> String {
+    if y != 0.0 && y.abs() < 1e-3 {
+        return format!("{y:.1e}");
+    }
+    let text = format!("{y:.4}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
+    }
 }
 
 fn color(i: usize) -> RGBColor {
@@ -272,7 +307,9 @@ fn thin(n: usize, point: impl Fn(usize) -> (f64, f64)) -> Vec<(f64, f64)> {
             out.push(point(second));
         }
     }
-    out.push(point(n - 1));
+    if out.last().map(|p| p.0) != Some(point(n - 1).0) {
+        out.push(point(n - 1));
+    }
     out
 }
 
@@ -308,9 +345,19 @@ mod tests {
     }
 
     #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(0.6000000000000001), "0.6");
+        assert_eq!(tick_label(-0.2), "-0.2");
+        assert_eq!(tick_label(0.0), "0");
+        assert_eq!(tick_label(2.5e-5), "2.5e-5");
+        assert_eq!(tick_label(15.0), "15");
+    }
+
+    #[test]
     fn range_holds_every_point() {
         let s = [Series {
             label: "a".into(),
+            color: 0,
             points: vec![(0.0, -2.0), (1.0, 3.0)],
         }];
         let (lo, hi) = y_range(&s);

@@ -11,8 +11,9 @@ use crate::plot::{Figure, PlotError};
 use crate::scenario::{
     EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError, SwitchSpec, TaskParams,
 };
-use crate::summary::{RunFacts, Summary};
+use crate::summary::{Fallback, RunFacts, Summary};
 use crate::trace::{StepRecord, Trace, TraceFull};
+use cbf_core::StepOutcome;
 use qp_backends::QpRef;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -137,6 +138,7 @@ pub struct Simulation<'s> {
     stage: Stages,
     k: usize,
     non_optimal_steps: usize,
+    first_fallback: Option<Fallback>,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -170,6 +172,7 @@ impl<'s> Simulation<'s> {
             stage: Stages::new(n),
             k: 0,
             non_optimal_steps: 0,
+            first_fallback: None,
         })
     }
 
@@ -209,8 +212,15 @@ impl<'s> Simulation<'s> {
         } else {
             0.0
         };
-        if !info.is_solved() {
+        if let StepOutcome::Fallback(reason) = &info.outcome {
             self.non_optimal_steps += 1;
+            if self.first_fallback.is_none() {
+                // Allocates once, on the first failed step only.
+                self.first_fallback = Some(Fallback {
+                    t,
+                    reason: format!("{reason:?}"),
+                });
+            }
         }
         for (i, report) in controller.reports().enumerate() {
             self.h[i] = report.h_min();
@@ -283,6 +293,7 @@ impl<'s> Simulation<'s> {
             insertion,
             wall_time_s,
             non_optimal_steps: self.non_optimal_steps,
+            first_fallback: self.first_fallback,
             panda,
         };
         let summary = Summary::new(self.scenario, &self.trace, &facts);
@@ -346,7 +357,7 @@ pub enum WriteError {
 }
 
 /// Size of fig3.png in pixels (and of fig3.svg in user units).
-pub const FIGURE_SIZE: (u32, u32) = (1400, 1500);
+pub const FIGURE_SIZE: (u32, u32) = (1400, 1900);
 
 /// Writes `trace.csv`, `summary.json` and (with `plot`) `fig3.png` and `fig3.svg` into `dir`,
 /// atomically: a staging directory next to `dir` replaces it once every file is complete.

@@ -69,8 +69,11 @@ pub struct Summary {
     pub tasks: BTreeMap<String, TaskSummary>,
     /// The schedule.
     pub events: Vec<EventSummary>,
-    /// Steps whose QP did not come back `optimal`.
+    /// Steps whose QP did not come back `optimal` (the controller then commands its fallback,
+    /// `u = 0`).
     pub non_optimal_steps: usize,
+    /// The first such step.
+    pub first_fallback: Option<Fallback>,
     /// max |u| per joint, rad/s.
     pub max_abs_qdot: Vec<f64>,
     /// max |du/dt| per joint (finite differences of the commands), rad/s^2.
@@ -84,8 +87,17 @@ pub struct Summary {
     pub first_limit_violation: Option<Violation>,
 }
 
+/// The first control step whose QP was not solved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Fallback {
+    /// Time, s.
+    pub t: f64,
+    /// The controller's reason (solver status or error).
+    pub reason: String,
+}
+
 /// What the simulation knows beyond the trace.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunFacts<'a> {
     /// Backend name.
     pub backend: &'a str,
@@ -97,6 +109,8 @@ pub struct RunFacts<'a> {
     pub wall_time_s: f64,
     /// Steps whose QP was not optimal.
     pub non_optimal_steps: usize,
+    /// The first of them.
+    pub first_fallback: Option<Fallback>,
     /// The robot is the built-in Panda (its limits apply).
     pub panda: bool,
 }
@@ -169,6 +183,7 @@ impl Summary {
             tasks,
             events,
             non_optimal_steps: facts.non_optimal_steps,
+            first_fallback: facts.first_fallback.clone(),
             max_abs_qdot: check.max_abs_qdot,
             max_abs_qddot: check.max_abs_qddot,
             max_abs_qdddot: check.max_abs_qdddot,

@@ -132,7 +132,7 @@ fn target_seen_from_behind() {
     // The camera looks down at q0; a point 2 m above the flange is behind it.
     assert_rejected(
         "behind",
-        &replaced("point = [0.45, 0.25, 0.0]", "point = [0.3, 0.0, 2.5]"),
+        &replaced("point = [0.2, 0.4, 0.0]", "point = [0.3, 0.0, 2.5]"),
         "tasks[1].point",
         "from behind",
     );

@@ -3,15 +3,15 @@
 use thiserror::Error;
 
 /// A scenario file that cannot be run. Displays as one line: `FILE: FIELD: REASON`.
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Error)]
 #[error("{file}: {field}: {problem}")]
 pub struct ScenarioError {
     /// The scenario file (a path, or `embedded:NAME` for a built-in scenario).
     pub file: String,
     /// Dotted path of the offending field, `tasks[1].gain`; `(document)` for the whole file.
     pub field: String,
-    /// What is wrong.
-    pub problem: Problem,
+    /// What is wrong (boxed: some diagnoses from the other crates are large).
+    pub problem: Box<Problem>,
 }
 
 impl ScenarioError {
@@ -26,13 +26,13 @@ impl ScenarioError {
         Self {
             file: file.to_owned(),
             field,
-            problem,
+            problem: Box::new(problem),
         }
     }
 }
 
 /// What is wrong with a field.
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum Problem {
     /// The TOML does not parse, or a value has the wrong type, or a key is unknown or missing
@@ -195,12 +195,12 @@ pub enum Problem {
         /// The operating system's reason.
         reason: String,
     },
-    /// The robot model is invalid (the kinematics library's message).
-    #[error("invalid robot model: {reason}")]
-    Robot {
-        /// The kinematics library's error, displayed.
-        reason: String,
-    },
+    /// The URDF is invalid or names links it lacks (robot-kin's diagnosis).
+    #[error("{0}")]
+    Urdf(#[source] robot_kin::ModelError),
+    /// The kinematics cannot be evaluated at the start configuration.
+    #[error("{0}")]
+    Kinematics(#[source] robot_kin::KinError),
     /// A visual target the camera sees from behind (or on its plane) at the start configuration.
     #[error("the camera sees the point from behind at q0 (depth Z = {depth} m; it must be > 0)")]
     BehindCamera {
@@ -215,10 +215,10 @@ pub enum Problem {
         /// Comma-separated names that exist.
         available: String,
     },
-    /// The controller refused the task set (its message).
-    #[error("the controller refused the tasks: {reason}")]
-    Controller {
-        /// The controller's error, displayed.
-        reason: String,
-    },
+    /// The controller refused a task or the task set (cbf-core's diagnosis).
+    #[error("{0}")]
+    Controller(#[source] cbf_core::ConfigError),
+    /// The schedule is invalid (the priority crate's diagnosis).
+    #[error("{0}")]
+    Schedule(#[source] priority::PriorityError),
 }

@@ -79,10 +79,11 @@ fn key_of(line: &str) -> Option<&str> {
     is_key(k).then_some(k)
 }
 
-/// A bare (possibly dotted) TOML key: what a header or a `key =` line starts with.
+/// A bare (possibly dotted) TOML key starting with a letter or `_`: what a header or a `key =`
+/// line starts with (an array of numbers on a continuation line is not one).
 fn is_key(k: &str) -> bool {
     let k = k.trim();
-    !k.is_empty()
+    k.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
         && k.chars()
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
 }

@@ -1,7 +1,7 @@
 //! The scenario file as written by the user: plain serde structs, unknown keys rejected.
 //!
-//! These types mirror the TOML one to one; [`super::validate`] turns them into a checked
-//! [`super::Scenario`]. Every field is documented with its unit.
+//! These types mirror the TOML one to one; [`super::Scenario::from_toml`] turns them into a
+//! checked [`super::Scenario`]. Every field is documented with its unit.
 
 use serde::Deserialize;
 
