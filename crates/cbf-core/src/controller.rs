@@ -615,12 +615,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 // Binding, and constraining u: a row that reads `delta >= 0` (degenerate, or Inert
                 // at rho = 0) holding with equality has no effect and is not reported active.
                 let margin = scale * au + delta - rhs;
-                let acts_on_u = scale
-                    * self.a[r * n_u..(r + 1) * n_u]
-                        .iter()
-                        .fold(0.0, |m: f64, a| m.max(a.abs()))
-                    > 0.0;
-                self.active[r] = acts_on_u && margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
+                let binding = margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
+                self.active[r] = binding
+                    && scale != 0.0
+                    && self.a[r * n_u..(r + 1) * n_u].iter().any(|&a| a != 0.0);
             }
         }
         StepInfo {
