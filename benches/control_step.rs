@@ -1,0 +1,44 @@
+//! The whole control step of the default scenario (the paper's experiment on the Panda):
+//! kinematics (forward pass, tip and camera Jacobians, image Jacobian) + assembly of the QP
+//! (paper eq. 12/13) + solve, per backend, in one criterion run so the ratio is like for like.
+//!
+//! The states are those of a real closed-loop run (every 30th step of the 30 s scenario, all
+//! three phases: visual task alone, both tasks, swapped), visited in order so that the solver's
+//! warm start sees what it sees in the control loop.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use sim::build::build;
+use sim::scenario::default_scenario;
+use sim::simulate::{run_scenario, NoObserver, RunOptions};
+use std::hint::black_box;
+
+fn control_step(c: &mut Criterion) {
+    let scenario = default_scenario().load().expect("the embedded scenario loads");
+    let run = run_scenario(&scenario, &RunOptions::default(), &mut NoObserver).expect("it runs");
+    let stride = 30;
+    let states: Vec<(f64, Vec<f64>)> = (0..run.trace.len())
+        .step_by(stride)
+        .map(|k| (k as f64 * scenario.dt, run.trace.q(k).to_vec()))
+        .collect();
+
+    let mut group = c.benchmark_group("control_step");
+    for backend in qp_backends::available_backends() {
+        let options = RunOptions {
+            backend: Some((*backend).to_owned()),
+            ..RunOptions::default()
+        };
+        let mut controller = build(&scenario, &options).expect("it builds").controller;
+        let mut k = 0;
+        group.bench_function(*backend, |b| {
+            b.iter(|| {
+                k = (k + 1) % states.len();
+                let (t, q) = &states[k];
+                black_box(controller.step(q, *t).expect("a valid state"))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, control_step);
+criterion_main!(benches);
