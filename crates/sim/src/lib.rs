@@ -44,6 +44,12 @@
 //! * [`output::StagedDir`]: everything is written into a staging directory that replaces the
 //!   output directory only when complete.
 //!
+//! # Determinism
+//!
+//! A run is a pure function of its scenario: same scenario, same `trace.csv` bytes, except the
+//! two wall-time columns (`solve_us`, `step_us`), which `RunOptions::timing = false` (the CLI's
+//! `--no-timing`) writes as 0.
+//!
 //! # Example
 //!
 //! ```no_run

@@ -205,13 +205,9 @@ impl<'s> Simulation<'s> {
             source,
         };
         let controller = &mut self.built.controller;
-        let start = Instant::now();
+        let start = self.timing.then(Instant::now);
         let info = controller.step(&self.q, t).map_err(|e| step_failed(t, e))?;
-        let step_us = if self.timing {
-            start.elapsed().as_secs_f64() * 1e6
-        } else {
-            0.0
-        };
+        let step_us = start.map_or(0.0, |s| s.elapsed().as_secs_f64() * 1e6);
         if let StepOutcome::Fallback(reason) = &info.outcome {
             self.non_optimal_steps += 1;
             if self.first_fallback.is_none() {

@@ -151,3 +151,31 @@ fn list_and_help() {
         );
     }
 }
+
+#[test]
+fn bench_prints_one_json_object_with_the_three_timings() {
+    let out = cbf(&["bench", "--json", "--backend", "active-set"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let b = &v["backends"][0];
+    assert_eq!(b["backend"], "active-set");
+    assert_eq!(b["steps"], 30_001);
+    for what in ["step_us", "solve_us", "kinematics_us"] {
+        let (p50, p99, max) = (
+            b[what]["p50"].as_f64(),
+            b[what]["p99"].as_f64(),
+            b[what]["max"].as_f64(),
+        );
+        let (p50, p99, max) = (p50.expect("p50"), p99.expect("p99"), max.expect("max"));
+        assert!(
+            0.0 < p50 && p50 <= p99 && p99 <= max,
+            "{what}: {p50} {p99} {max}"
+        );
+    }
+    let bad = cbf(&["bench", "--backend", "nope"]);
+    assert_eq!(bad.status.code(), Some(2));
+}
