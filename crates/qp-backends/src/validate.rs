@@ -15,6 +15,16 @@ use crate::problem::{QpDims, QpError, QpRef, QpSolution};
 /// # Errors
 /// The first broken rule, as a [`QpError`] naming the field and the index.
 pub fn check_problem(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
+    check_shape(dims, qp)?;
+    check_finite_matrix("P", qp.p.as_slice(), dims.n)?;
+    check_data_except_p(dims, qp)
+}
+
+/// The size checks of [`check_problem`]: every matrix and vector has the length `dims` asks for.
+///
+/// # Errors
+/// [`QpError::DimsMismatch`] or [`QpError::Dimension`] naming the field.
+pub(crate) fn check_shape(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
     let got = qp.dims();
     if got != dims {
         return Err(QpError::DimsMismatch {
@@ -28,8 +38,16 @@ pub fn check_problem(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
     check_matrix_cols("A", qp.a.ncols(), n)?;
     check_len("q", qp.q.len(), n)?;
     check_len("h", qp.h.len(), dims.m_ineq)?;
-    check_len("b", qp.b.len(), dims.m_eq)?;
-    check_finite_matrix("P", qp.p.as_slice(), n)?;
+    check_len("b", qp.b.len(), dims.m_eq)
+}
+
+/// The value checks of [`check_problem`] on everything but `P` (whose finiteness a backend that
+/// caches a validated `P` need not check again); `qp` must have passed [`check_shape`].
+///
+/// # Errors
+/// The first broken rule, as a [`QpError`] naming the field and the index.
+pub(crate) fn check_data_except_p(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
+    let n = dims.n;
     check_finite_matrix("G", qp.g.as_slice(), n)?;
     check_finite_matrix("A", qp.a.as_slice(), n)?;
     check_finite_vector("q", qp.q)?;
@@ -131,7 +149,15 @@ fn check_finite_vector(what: &'static str, values: &[f64]) -> Result<(), QpError
     }
 }
 
-fn check_finite_matrix(what: &'static str, values: &[f64], ncols: usize) -> Result<(), QpError> {
+/// Checks that every entry of the row-major matrix `values` (`ncols` columns) is finite.
+///
+/// # Errors
+/// [`QpError::NonFiniteMatrix`] with the row and column of the first bad entry.
+pub(crate) fn check_finite_matrix(
+    what: &'static str,
+    values: &[f64],
+    ncols: usize,
+) -> Result<(), QpError> {
     if all_finite(values) {
         return Ok(());
     }

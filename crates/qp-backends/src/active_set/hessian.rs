@@ -7,7 +7,7 @@
 use faer::Mat;
 
 use super::factor::Normal;
-use super::kernels::{axpy, dot};
+use super::kernels::{axpy, bits_equal, dot};
 use crate::problem::QpError;
 use crate::validate::check_symmetric;
 
@@ -48,15 +48,16 @@ impl Hessian {
         &self.j0
     }
 
-    /// Makes the cache hold `p` (row-major `n x n`, already checked finite).
-    /// A `p` equal to the cached one costs one comparison pass and nothing else.
+    /// Whether the cache holds a validated, factored `P` bit-identical to `p`.
+    pub(super) fn holds(&self, p: &[f64]) -> bool {
+        self.valid && bits_equal(&self.cached, p)
+    }
+
+    /// Validates (symmetry, definiteness) and factors `p` (row-major `n x n`, checked finite).
     ///
     /// # Errors
     /// [`QpError::NotSymmetric`] or [`QpError::NotPositiveDefinite`]; the cache is then invalid.
-    pub(super) fn update(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {
-        if self.valid && self.cached.as_slice() == p {
-            return Ok(());
-        }
+    pub(super) fn refactor(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {
         self.valid = false;
         check_symmetric(p, self.n)?;
         self.diagonal = is_diagonal(p, self.n);
@@ -106,6 +107,19 @@ impl Hessian {
                 axpy(wc, &self.j0.col_as_slice(c)[..=c], &mut x[..=c]);
             }
         }
+    }
+
+    /// The cost `1/2 x'Px + q'x` for the cached `P`: `O(n)` when it is diagonal, else `None`
+    /// (the caller then evaluates it on the full matrix).
+    pub(super) fn diagonal_objective(&self, q: &[f64], x: &[f64]) -> Option<f64> {
+        let n = self.n;
+        self.diagonal.then(|| {
+            x.iter()
+                .zip(q)
+                .zip(self.cached.iter().step_by(n + 1))
+                .map(|((&xi, &qi), &pii)| xi * (0.5 * pii * xi + qi))
+                .sum()
+        })
     }
 
     /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch.
@@ -194,7 +208,7 @@ mod tests {
     fn j0_inverts_a_dense_spd_matrix() {
         let p = [4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0];
         let mut h = Hessian::new(3);
-        h.update(&p, "test").unwrap();
+        h.refactor(&p, "test").unwrap();
         let j = h.j0();
         for r in 0..3 {
             for c in 0..3 {
@@ -213,7 +227,7 @@ mod tests {
     fn indefinite_matrix_reports_its_pivot() {
         // [[1, 2], [2, 1]] has second pivot 1 - 4 = -3.
         let mut h = Hessian::new(2);
-        let e = h.update(&[1.0, 2.0, 2.0, 1.0], "test").unwrap_err();
+        let e = h.refactor(&[1.0, 2.0, 2.0, 1.0], "test").unwrap_err();
         assert_eq!(
             e,
             QpError::NotPositiveDefinite {
@@ -222,7 +236,7 @@ mod tests {
                 value: -3.0
             }
         );
-        let e = h.update(&[1.0, 0.0, 0.0, -1.0], "test").unwrap_err();
+        let e = h.refactor(&[1.0, 0.0, 0.0, -1.0], "test").unwrap_err();
         assert_eq!(
             e,
             QpError::NotPositiveDefinite {

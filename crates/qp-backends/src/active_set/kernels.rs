@@ -19,6 +19,16 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
+/// Whether `a` and `b` hold bit-identical numbers: one branch-free pass, no NaN semantics.
+#[inline]
+pub(super) fn bits_equal(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .fold(0_u64, |acc, (x, y)| acc | (x.to_bits() ^ y.to_bits()))
+            == 0
+}
+
 /// `y += alpha * x`.
 #[inline]
 pub(super) fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {

@@ -15,7 +15,7 @@ use kernels::axpy;
 use crate::problem::{
     BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, WarmStart,
 };
-use crate::validate::{check_problem, check_solution};
+use crate::validate::{check_data_except_p, check_finite_matrix, check_shape, check_solution};
 
 /// Settings of [`ActiveSetSolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -410,9 +410,19 @@ impl QpSolver for ActiveSetSolver {
     }
 
     fn solve(&mut self, qp: &QpRef<'_>, out: &mut QpSolution) -> Result<QpInfo, QpError> {
-        check_problem(self.dims, qp)?;
+        // The checks of `check_problem`, except that a `P` bit-identical to the last validated
+        // one is neither checked nor factored again.
+        check_shape(self.dims, qp)?;
+        let p = qp.p.as_slice();
+        let p_known = self.hessian.holds(p);
+        if !p_known {
+            check_finite_matrix("P", p, self.dims.n)?;
+        }
+        check_data_except_p(self.dims, qp)?;
         check_solution(self.dims, out)?;
-        self.hessian.update(qp.p.as_slice(), Self::NAME)?;
+        if !p_known {
+            self.hessian.refactor(p, Self::NAME)?;
+        }
         let (mut status, iterations) = self.run(qp);
         let finite = self.x.iter().chain(&self.lambda).all(|v| v.is_finite());
         if !finite {
@@ -432,7 +442,10 @@ impl QpSolver for ActiveSetSolver {
         Ok(QpInfo {
             status,
             iterations,
-            objective: qp.objective(&out.x),
+            objective: self
+                .hessian
+                .diagonal_objective(qp.q, &out.x)
+                .unwrap_or_else(|| qp.objective(&out.x)),
         })
     }
 }
