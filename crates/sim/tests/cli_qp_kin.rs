@@ -234,3 +234,35 @@ fn kin_bad_input_exits_2() {
     assert_eq!(bad_tip.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad_tip.stderr).contains("nope"));
 }
+
+/// The controller-shaped example (a step of the `conflict` scenario): the two backends agree on
+/// x to 1e-6 and on the objective to 1e-7 (relative).
+#[test]
+fn qp_solve_controller_step_backends_agree() {
+    let file = manifest("examples/qp/conflict-step.json");
+    let solve = |backend: &str| {
+        json_of(&cbf(&[
+            "qp",
+            "solve",
+            file.to_str().expect("utf-8 path"),
+            "--backend",
+            backend,
+        ]))
+    };
+    let reference = solve("active-set");
+    assert_eq!(reference["status"], "optimal");
+    for backend in qp_backends::available_backends() {
+        let v = solve(backend);
+        assert_eq!(v["status"], "optimal", "{backend}");
+        let (x, x0) = (vec_of(&v["x"]), vec_of(&reference["x"]));
+        assert!(
+            x.iter().zip(&x0).all(|(a, b)| (a - b).abs() < 1e-6),
+            "{backend}: {x:?} vs {x0:?}"
+        );
+        let (f, f0) = (
+            v["objective"].as_f64().expect("objective"),
+            reference["objective"].as_f64().expect("objective"),
+        );
+        assert!((f - f0).abs() <= 1e-7 * f0.abs(), "{backend}: {f} vs {f0}");
+    }
+}
