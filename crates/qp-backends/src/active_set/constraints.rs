@@ -11,6 +11,7 @@
 //! (`0 <= h_i`); an all-zero row that fails is reported as [`Built::ZeroRowViolated`].
 
 use super::factor::Normal;
+use super::kernels::bits_equal;
 use crate::problem::QpRef;
 
 /// Where an internal constraint comes from.
@@ -53,11 +54,32 @@ pub(super) enum Built {
     ZeroRowViolated(Origin),
 }
 
+/// How one row of `[A; G]` normalises; cached with a copy of the row it belongs to.
+#[derive(Debug, Clone, Copy)]
+enum RowNorm {
+    /// All entries zero (or subnormal).
+    Zero,
+    /// One non-zero entry: `row = value * e_index`, `scale = 1/|value|`, `sign = signum(value)`.
+    Unit { index: usize, sign: f64, scale: f64 },
+    /// Several non-zero entries, normalised (including the row's sign) into `rows` at the row's
+    /// fixed offset; `scale = 1/|row|`.
+    Dense { scale: f64 },
+}
+
 /// The normalised constraint list; equalities come first.
+///
+/// Each row of `[A; G]` keeps its normalisation together with a copy of the raw row; a row that is
+/// bit-identical to the one normalised before (the controller's priority rows, for instance) is
+/// not normalised again, only its right-hand side is rescaled.
 #[derive(Debug, Clone)]
 pub(super) struct Constraints {
     n: usize,
+    /// Normalised dense rows: row `r` of `[A; G]` at `r * n`.
     rows: Vec<f64>,
+    /// The raw rows of `[A; G]` that `norms` belong to.
+    raw: Vec<f64>,
+    /// Normalisation of each row of `[A; G]`, `None` until first computed.
+    norms: Vec<Option<RowNorm>>,
     list: Vec<Constraint>,
     n_eq: usize,
     /// Constraint id of each `G` row, if it is in the list.
@@ -73,6 +95,8 @@ impl Constraints {
         Self {
             n,
             rows: vec![0.0; (m_ineq + m_eq) * n],
+            raw: vec![0.0; (m_ineq + m_eq) * n],
+            norms: vec![None; m_ineq + m_eq],
             list: Vec::with_capacity(m_ineq + m_eq + 2 * n),
             n_eq: 0,
             ineq_id: vec![None; m_ineq],
@@ -87,13 +111,11 @@ impl Constraints {
         self.ineq_id.fill(None);
         self.lower_id.fill(None);
         self.upper_id.fill(None);
-        let mut offset = 0;
-        for i in 0..qp.a.nrows() {
-            match self.push_row(qp.a.row(i), qp.b[i], 1.0, Origin::Eq(i), &mut offset) {
-                RowKind::Zero if qp.b[i].abs() > tol => {
-                    return Built::ZeroRowViolated(Origin::Eq(i))
-                }
-                _ => {}
+        let m_eq = qp.a.nrows();
+        for i in 0..m_eq {
+            let norm = self.normalise(i, qp.a.row(i), 1.0);
+            if !self.push_row(norm, i, qp.b[i], 1.0, Origin::Eq(i)) && qp.b[i].abs() > tol {
+                return Built::ZeroRowViolated(Origin::Eq(i));
             }
         }
         self.n_eq = self.list.len();
@@ -101,10 +123,12 @@ impl Constraints {
             if qp.h[i] == f64::INFINITY {
                 continue;
             }
-            match self.push_row(qp.g.row(i), qp.h[i], -1.0, Origin::Ineq(i), &mut offset) {
-                RowKind::Zero if qp.h[i] < -tol => return Built::ZeroRowViolated(Origin::Ineq(i)),
-                RowKind::Zero => {}
-                RowKind::Pushed => self.ineq_id[i] = Some(self.list.len() - 1),
+            let norm = self.normalise(m_eq + i, qp.g.row(i), -1.0);
+            let id = self.list.len();
+            if self.push_row(norm, m_eq + i, qp.h[i], -1.0, Origin::Ineq(i)) {
+                self.ineq_id[i] = Some(id);
+            } else if qp.h[i] < -tol {
+                return Built::ZeroRowViolated(Origin::Ineq(i));
             }
         }
         for i in 0..self.n {
@@ -124,68 +148,47 @@ impl Constraints {
         Built::Ready
     }
 
-    /// Pushes `sign * row / |row|` with rhs `sign * rhs / |row|` unless the row is all zero.
-    fn push_row(
-        &mut self,
-        row: &[f64],
-        rhs: f64,
-        sign: f64,
-        origin: Origin,
-        offset: &mut usize,
-    ) -> RowKind {
-        let mut nonzeros = 0;
-        let mut last = 0;
-        let mut max_abs = 0.0_f64;
-        for (j, &v) in row.iter().enumerate() {
-            // Subnormal entries count as zero: they carry no usable direction.
-            if v.abs() >= f64::MIN_POSITIVE {
-                nonzeros += 1;
-                last = j;
-                max_abs = max_abs.max(v.abs());
+    /// The normalisation of row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`): the cached
+    /// one when `row` is bit-identical to the row it was computed for, else computed now.
+    fn normalise(&mut self, r: usize, row: &[f64], sign: f64) -> RowNorm {
+        let n = self.n;
+        let raw = &mut self.raw[r * n..(r + 1) * n];
+        if let Some(norm) = self.norms[r] {
+            if bits_equal(raw, row) {
+                return norm;
             }
         }
-        if nonzeros == 0 {
-            return RowKind::Zero;
-        }
-        if nonzeros == 1 {
-            let scale = 1.0 / row[last].abs();
-            let s = sign * row[last].signum();
-            self.list.push(Constraint {
-                origin,
-                shape: Shape::Unit {
-                    index: last,
-                    sign: s,
-                },
-                rhs: sign * rhs * scale,
+        raw.copy_from_slice(row);
+        let norm = normalise_into(row, sign, &mut self.rows[r * n..(r + 1) * n]);
+        self.norms[r] = Some(norm);
+        norm
+    }
+
+    /// Pushes row `r` of `[A; G]`, normalised as `norm`, with rhs `sign * rhs * scale`; returns
+    /// `false` (pushing nothing) for an all-zero row.
+    fn push_row(&mut self, norm: RowNorm, r: usize, rhs: f64, sign: f64, origin: Origin) -> bool {
+        let (shape, scale) = match norm {
+            RowNorm::Zero => return false,
+            RowNorm::Unit {
+                index,
+                sign: s,
                 scale,
-            });
-            return RowKind::Pushed;
-        }
-        // Norm computed on the row divided by its largest entry: no overflow or underflow.
-        let inv_max = 1.0 / max_abs;
-        let norm = max_abs
-            * row
-                .iter()
-                .map(|v| (v * inv_max) * (v * inv_max))
-                .sum::<f64>()
-                .sqrt();
-        let scale = 1.0 / norm;
-        let dst = &mut self.rows[*offset..*offset + self.n];
-        for (d, &v) in dst.iter_mut().zip(row) {
-            *d = if v.abs() >= f64::MIN_POSITIVE {
-                sign * v * scale
-            } else {
-                0.0
-            };
-        }
+            } => (
+                Shape::Unit {
+                    index,
+                    sign: sign * s,
+                },
+                scale,
+            ),
+            RowNorm::Dense { scale } => (Shape::Dense { offset: r * self.n }, scale),
+        };
         self.list.push(Constraint {
             origin,
-            shape: Shape::Dense { offset: *offset },
+            shape,
             rhs: sign * rhs * scale,
             scale,
         });
-        *offset += self.n;
-        RowKind::Pushed
+        true
     }
 
     fn push_unit(&mut self, index: usize, sign: f64, rhs: f64, origin: Origin) {
@@ -241,7 +244,52 @@ impl Constraints {
     }
 }
 
-enum RowKind {
-    Zero,
-    Pushed,
+/// Normalises `sign * row` into `dst` when it has several non-zero entries; entries below
+/// `f64::MIN_POSITIVE` (subnormal) count as zero: they carry no usable direction.
+fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
+    let mut nonzeros = 0;
+    let mut last = 0;
+    let mut max_abs = 0.0_f64;
+    let mut sum_sq = 0.0;
+    for (j, &v) in row.iter().enumerate() {
+        if v.abs() >= f64::MIN_POSITIVE {
+            nonzeros += 1;
+            last = j;
+            max_abs = max_abs.max(v.abs());
+            sum_sq += v * v;
+        }
+    }
+    match nonzeros {
+        0 => return RowNorm::Zero,
+        1 => {
+            return RowNorm::Unit {
+                index: last,
+                sign: row[last].signum(),
+                scale: 1.0 / row[last].abs(),
+            }
+        }
+        _ => {}
+    }
+    // Squares of entries within 1e-150..1e150 neither overflow nor lose precision to underflow;
+    // outside that range the norm is computed on the row divided by its largest entry.
+    let norm = if (1e-150..=1e150).contains(&max_abs) {
+        sum_sq.sqrt()
+    } else {
+        let inv_max = 1.0 / max_abs;
+        max_abs
+            * row
+                .iter()
+                .map(|v| (v * inv_max) * (v * inv_max))
+                .sum::<f64>()
+                .sqrt()
+    };
+    let scale = 1.0 / norm;
+    for (d, &v) in dst.iter_mut().zip(row) {
+        *d = if v.abs() >= f64::MIN_POSITIVE {
+            sign * v * scale
+        } else {
+            0.0
+        };
+    }
+    RowNorm::Dense { scale }
 }
