@@ -167,24 +167,23 @@ impl Trace {
 
     /// Writes the trace as CSV: a header row, then one row per step. Numbers are written with
     /// Rust's shortest round-trip formatting, so equal runs give equal bytes and values read back
-    /// exactly.
+    /// exactly; the timing columns with three decimals. No field needs quoting (task names are
+    /// letters, digits, `_` and `-`), so the rows are formatted straight into `out` (pass a
+    /// buffered writer).
     ///
     /// # Errors
     /// The writer's I/O errors.
-    pub fn write_csv<W: Write>(&self, out: W) -> io::Result<()> {
-        let mut w = csv::Writer::from_writer(out);
-        w.write_record(self.header())?;
-        let mut fields: Vec<String> = Vec::with_capacity(self.width);
+    pub fn write_csv<W: Write>(&self, mut out: W) -> io::Result<()> {
+        writeln!(out, "{}", self.header().join(","))?;
         for i in 0..self.len() {
-            fields.clear();
             let row = self.row(i);
             let (body, tail) = row.split_at(self.width - 3);
-            fields.extend(body.iter().map(|v| v.to_string()));
-            fields.push(self.iterations(i).to_string());
-            fields.extend(tail[1..].iter().map(|v| format!("{v:.3}")));
-            w.write_record(&fields)?;
+            for v in body {
+                write!(out, "{v},")?;
+            }
+            writeln!(out, "{},{:.3},{:.3}", self.iterations(i), tail[1], tail[2])?;
         }
-        w.flush()
+        out.flush()
     }
 }
 
