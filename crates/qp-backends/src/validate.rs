@@ -17,7 +17,9 @@ use crate::problem::{QpDims, QpError, QpRef, QpSolution};
 pub fn check_problem(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
     check_shape(dims, qp)?;
     check_finite_matrix("P", qp.p.as_slice(), dims.n)?;
-    check_data_except_p(dims, qp)
+    check_finite_matrix("G", qp.g.as_slice(), dims.n)?;
+    check_finite_matrix("A", qp.a.as_slice(), dims.n)?;
+    check_vectors(dims, qp)
 }
 
 /// The size checks of [`check_problem`]: every matrix and vector has the length `dims` asks for.
@@ -41,15 +43,13 @@ pub(crate) fn check_shape(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
     check_len("b", qp.b.len(), dims.m_eq)
 }
 
-/// The value checks of [`check_problem`] on everything but `P` (whose finiteness a backend that
-/// caches a validated `P` need not check again); `qp` must have passed [`check_shape`].
+/// The value checks of [`check_problem`] on the vectors `q`, `b`, `h`, `lb`, `ub` (a backend
+/// that caches validated matrices checks those itself); `qp` must have passed [`check_shape`].
 ///
 /// # Errors
 /// The first broken rule, as a [`QpError`] naming the field and the index.
-pub(crate) fn check_data_except_p(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
+pub(crate) fn check_vectors(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError> {
     let n = dims.n;
-    check_finite_matrix("G", qp.g.as_slice(), n)?;
-    check_finite_matrix("A", qp.a.as_slice(), n)?;
     check_finite_vector("q", qp.q)?;
     check_finite_vector("b", qp.b)?;
     for (index, &value) in qp.h.iter().enumerate() {

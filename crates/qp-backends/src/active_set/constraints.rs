@@ -105,15 +105,24 @@ impl Constraints {
         }
     }
 
-    /// Fills the list from `qp` (already validated). `tol` is the slack allowed to an all-zero row.
-    pub(super) fn build(&mut self, qp: &QpRef<'_>, tol: f64) -> Built {
+    /// Whether every row of `qp`'s `[A; G]` is bit-identical to a row normalised before (then
+    /// those rows were validated finite, and [`Constraints::build`] may skip comparing them).
+    pub(super) fn holds(&self, qp: &QpRef<'_>) -> bool {
+        let (a, g) = (qp.a.as_slice(), qp.g.as_slice());
+        let (raw_a, raw_g) = self.raw.split_at(a.len().min(self.raw.len()));
+        self.norms.iter().all(Option::is_some) && bits_equal(raw_a, a) && bits_equal(raw_g, g)
+    }
+
+    /// Fills the list from `qp` (already validated). `tol` is the slack allowed to an all-zero row;
+    /// `rows_known` says that [`Constraints::holds`] returned `true` for `qp`.
+    pub(super) fn build(&mut self, qp: &QpRef<'_>, tol: f64, rows_known: bool) -> Built {
         self.list.clear();
         self.ineq_id.fill(None);
         self.lower_id.fill(None);
         self.upper_id.fill(None);
         let m_eq = qp.a.nrows();
         for i in 0..m_eq {
-            let norm = self.normalise(i, qp.a.row(i), 1.0);
+            let norm = self.normalise(i, qp.a.row(i), 1.0, rows_known);
             if !self.push_row(norm, i, qp.b[i], 1.0, Origin::Eq(i)) && qp.b[i].abs() > tol {
                 return Built::ZeroRowViolated(Origin::Eq(i));
             }
@@ -123,7 +132,7 @@ impl Constraints {
             if qp.h[i] == f64::INFINITY {
                 continue;
             }
-            let norm = self.normalise(m_eq + i, qp.g.row(i), -1.0);
+            let norm = self.normalise(m_eq + i, qp.g.row(i), -1.0, rows_known);
             let id = self.list.len();
             if self.push_row(norm, m_eq + i, qp.h[i], -1.0, Origin::Ineq(i)) {
                 self.ineq_id[i] = Some(id);
@@ -149,12 +158,13 @@ impl Constraints {
     }
 
     /// The normalisation of row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`): the cached
-    /// one when `row` is bit-identical to the row it was computed for, else computed now.
-    fn normalise(&mut self, r: usize, row: &[f64], sign: f64) -> RowNorm {
+    /// one when `row` is bit-identical to the row it was computed for (`known`: it is known to be),
+    /// else computed now.
+    fn normalise(&mut self, r: usize, row: &[f64], sign: f64, known: bool) -> RowNorm {
         let n = self.n;
         let raw = &mut self.raw[r * n..(r + 1) * n];
         if let Some(norm) = self.norms[r] {
-            if bits_equal(raw, row) {
+            if known || bits_equal(raw, row) {
                 return norm;
             }
         }

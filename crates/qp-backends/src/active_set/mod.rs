@@ -15,7 +15,7 @@ use kernels::axpy;
 use crate::problem::{
     BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, WarmStart,
 };
-use crate::validate::{check_data_except_p, check_finite_matrix, check_shape, check_solution};
+use crate::validate::{check_finite_matrix, check_shape, check_solution, check_vectors};
 
 /// Settings of [`ActiveSetSolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -311,8 +311,9 @@ impl ActiveSetSolver {
         QpStatus::Optimal
     }
 
-    /// Runs the method on validated data; returns the status and the iteration count.
-    fn run(&mut self, qp: &QpRef<'_>) -> (QpStatus, u32) {
+    /// Runs the method on validated data (`rows_known`: [`Constraints::holds`] was true); returns
+    /// the status and the iteration count.
+    fn run(&mut self, qp: &QpRef<'_>, rows_known: bool) -> (QpStatus, u32) {
         self.hessian
             .unconstrained_minimiser(qp.q, &mut self.tmp, &mut self.x0);
         self.x.copy_from_slice(&self.x0);
@@ -321,7 +322,8 @@ impl ActiveSetSolver {
         self.n_eq_active = 0;
         self.is_active.fill(false);
         self.preferred.fill(false);
-        if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol) {
+        if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol, rows_known)
+        {
             return (QpStatus::Infeasible, 0);
         }
         if self.warm_pending && self.try_guess() {
@@ -410,20 +412,26 @@ impl QpSolver for ActiveSetSolver {
     }
 
     fn solve(&mut self, qp: &QpRef<'_>, out: &mut QpSolution) -> Result<QpInfo, QpError> {
-        // The checks of `check_problem`, except that a `P` bit-identical to the last validated
-        // one is neither checked nor factored again.
+        // The checks of `check_problem`, except that matrices bit-identical to the last validated
+        // ones are neither checked nor factored or normalised again.
+        let n = self.dims.n;
         check_shape(self.dims, qp)?;
         let p = qp.p.as_slice();
         let p_known = self.hessian.holds(p);
         if !p_known {
-            check_finite_matrix("P", p, self.dims.n)?;
+            check_finite_matrix("P", p, n)?;
         }
-        check_data_except_p(self.dims, qp)?;
+        let rows_known = self.cons.holds(qp);
+        if !rows_known {
+            check_finite_matrix("G", qp.g.as_slice(), n)?;
+            check_finite_matrix("A", qp.a.as_slice(), n)?;
+        }
+        check_vectors(self.dims, qp)?;
         check_solution(self.dims, out)?;
         if !p_known {
             self.hessian.refactor(p, Self::NAME)?;
         }
-        let (mut status, iterations) = self.run(qp);
+        let (mut status, iterations) = self.run(qp, rows_known);
         let finite = self.x.iter().chain(&self.lambda).all(|v| v.is_finite());
         if !finite {
             status = QpStatus::NumericalTrouble;
