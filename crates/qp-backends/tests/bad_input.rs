@@ -240,6 +240,70 @@ mod active_set {
         ));
     }
 
+    /// The solver caches a validated `P` and normalised rows between solves; bad data arriving
+    /// after good data must still be refused, and good data after bad solved afresh.
+    #[test]
+    fn caches_never_let_bad_data_through() {
+        let good = base();
+        let mut solver = ActiveSetSolver::new(good.dims(), Default::default()).unwrap();
+        let mut sol = QpSolution::new(good.dims());
+        let first = solver.solve(&good.as_ref(), &mut sol).unwrap();
+        let x_first = sol.x.clone();
+        let mut bad = good.clone();
+        bad.p[3] = f64::NAN;
+        assert!(matches!(
+            solver.solve(&bad.as_ref(), &mut sol),
+            Err(QpError::NonFiniteMatrix {
+                what: "P",
+                row: 1,
+                col: 1,
+                ..
+            })
+        ));
+        let mut bad = good.clone();
+        bad.p[1] = 0.4;
+        assert!(matches!(
+            solver.solve(&bad.as_ref(), &mut sol),
+            Err(QpError::NotSymmetric { row: 0, col: 1, .. })
+        ));
+        let mut bad = good.clone();
+        bad.p = vec![1.0, 2.0, 2.0, 1.0];
+        assert!(matches!(
+            solver.solve(&bad.as_ref(), &mut sol),
+            Err(QpError::NotPositiveDefinite { pivot: 1, .. })
+        ));
+        let mut bad = good.clone();
+        bad.g[0] = f64::NEG_INFINITY;
+        assert!(matches!(
+            solver.solve(&bad.as_ref(), &mut sol),
+            Err(QpError::NonFiniteMatrix {
+                what: "G",
+                row: 0,
+                col: 0,
+                ..
+            })
+        ));
+        let mut bad = good.clone();
+        bad.a[1] = f64::NAN;
+        assert!(matches!(
+            solver.solve(&bad.as_ref(), &mut sol),
+            Err(QpError::NonFiniteMatrix {
+                what: "A",
+                row: 0,
+                col: 1,
+                ..
+            })
+        ));
+        let again = solver.solve(&good.as_ref(), &mut sol).unwrap();
+        assert_eq!(again.status, first.status);
+        // The second solve is warm-started from the first: the same x up to rounding (1e-12).
+        assert!(
+            common::same_x(&sol.x, &x_first, 1e-12),
+            "{:?} vs {x_first:?}",
+            sol.x
+        );
+    }
+
     #[test]
     fn refuses_bad_settings() {
         let dims = QpDims {
