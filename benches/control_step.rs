@@ -13,7 +13,9 @@ use sim::simulate::{run_scenario, NoObserver, RunOptions};
 use std::hint::black_box;
 
 fn control_step(c: &mut Criterion) {
-    let scenario = default_scenario().load().expect("the embedded scenario loads");
+    let scenario = default_scenario()
+        .load()
+        .expect("the embedded scenario loads");
     let run = run_scenario(&scenario, &RunOptions::default(), &mut NoObserver).expect("it runs");
     let stride = 30;
     let states: Vec<(f64, Vec<f64>)> = (0..run.trace.len())
