@@ -226,6 +226,7 @@ impl Constraints {
     }
 
     /// The normal of constraint `id`.
+    #[inline]
     pub(super) fn normal(&self, id: usize) -> Normal<'_> {
         match self.list[id].shape {
             Shape::Dense { offset } => Normal::Dense(&self.rows[offset..offset + self.n]),
@@ -234,7 +235,7 @@ impl Constraints {
     }
 
     /// The slack `n' x - b` of constraint `id` (negative when violated).
-    #[inline]
+    #[inline(always)]
     pub(super) fn slack(&self, id: usize, x: &[f64]) -> f64 {
         self.normal(id).dot(x) - self.list[id].rhs
     }

@@ -122,11 +122,15 @@ impl Hessian {
         })
     }
 
-    /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch.
+    /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch;
+    /// `q = 0` (the controller's case) costs one pass over `q`.
     pub(super) fn unconstrained_minimiser(&self, q: &[f64], tmp: &mut [f64], x0: &mut [f64]) {
+        x0.fill(0.0);
+        if q.iter().all(|&v| v == 0.0) {
+            return;
+        }
         self.j0t_times(Normal::Dense(q), tmp);
         tmp.iter_mut().for_each(|t| *t = -*t);
-        x0.fill(0.0);
         self.add_j0_times(tmp, x0);
     }
 
