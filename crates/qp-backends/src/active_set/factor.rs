@@ -48,7 +48,9 @@ impl Normal<'_> {
 pub(super) struct WorkingSet {
     n: usize,
     q: usize,
-    j: Mat<f64>,
+    /// `J`, column-major in one buffer (column `c` at `c * n`), so that two columns can be
+    /// borrowed at once by splitting the slice.
+    j: Vec<f64>,
     r: Mat<f64>,
     d: Vec<f64>,
     r_dir: Vec<f64>,
@@ -60,7 +62,7 @@ impl WorkingSet {
         Self {
             n,
             q: 0,
-            j: Mat::zeros(n, n),
+            j: vec![0.0; n * n],
             r: Mat::zeros(n, n),
             d: vec![0.0; n],
             r_dir: vec![0.0; n],
@@ -69,10 +71,9 @@ impl WorkingSet {
 
     /// Empties the working set: `J = J0`, `q = 0`.
     pub(super) fn reset(&mut self, j0: &Mat<f64>) {
-        for c in 0..self.n {
-            self.j
-                .col_as_slice_mut(c)
-                .copy_from_slice(j0.col_as_slice(c));
+        let n = self.n;
+        for (c, col) in self.j.chunks_exact_mut(n).enumerate() {
+            col.copy_from_slice(j0.col_as_slice(c));
         }
         self.q = 0;
     }
@@ -86,13 +87,13 @@ impl WorkingSet {
     pub(super) fn project(&mut self, normal: Normal<'_>) -> f64 {
         match normal {
             Normal::Dense(row) => {
-                for (c, dc) in self.d.iter_mut().enumerate() {
-                    *dc = dot(self.j.col_as_slice(c), row);
+                for (dc, col) in self.d.iter_mut().zip(self.j.chunks_exact(self.n)) {
+                    *dc = dot(col, row);
                 }
             }
             Normal::Unit { index, sign } => {
-                for (c, dc) in self.d.iter_mut().enumerate() {
-                    *dc = sign * self.j[(index, c)];
+                for (dc, col) in self.d.iter_mut().zip(self.j.chunks_exact(self.n)) {
+                    *dc = sign * col[index];
                 }
             }
         }
@@ -112,18 +113,8 @@ impl WorkingSet {
             if let Some((g, r)) = Givens::zeroing(a, b) {
                 self.d[c - 1] = r;
                 self.d[c] = 0.0;
-                let (left, right) = self.j.split_at_col_mut(c);
-                let u = left
-                    .col_mut(c - 1)
-                    .try_as_col_major_mut()
-                    .map(|col| col.as_slice_mut());
-                let v = right
-                    .col_mut(0)
-                    .try_as_col_major_mut()
-                    .map(|col| col.as_slice_mut());
-                if let (Some(u), Some(v)) = (u, v) {
-                    g.apply(u, v);
-                }
+                let (u, v) = two_columns(&mut self.j, n, c - 1);
+                g.apply(u, v);
             }
         }
         self.d[q]
@@ -131,7 +122,7 @@ impl WorkingSet {
 
     /// Column `q` of `J` (valid after [`WorkingSet::rotate_null_space`] with `q < n`).
     pub(super) fn step_column(&self) -> &[f64] {
-        self.j.col_as_slice(self.q)
+        &self.j[self.q * self.n..(self.q + 1) * self.n]
     }
 
     /// The dual direction `r = R^{-1} d1` (length `q`), by back substitution over `R`'s columns.
@@ -184,20 +175,17 @@ impl WorkingSet {
                     self.r[(c, cc)] = x;
                     self.r[(c + 1, cc)] = y;
                 }
-                let (left, right) = self.j.split_at_col_mut(c + 1);
-                let u = left
-                    .col_mut(c)
-                    .try_as_col_major_mut()
-                    .map(|col| col.as_slice_mut());
-                let v = right
-                    .col_mut(0)
-                    .try_as_col_major_mut()
-                    .map(|col| col.as_slice_mut());
-                if let (Some(u), Some(v)) = (u, v) {
-                    g.apply(u, v);
-                }
+                let (u, v) = two_columns(&mut self.j, self.n, c);
+                g.apply(u, v);
             }
         }
         self.q -= 1;
     }
+}
+
+/// Columns `c` and `c + 1` of the column-major `n`-row buffer `m`, both mutable.
+#[inline]
+fn two_columns(m: &mut [f64], n: usize, c: usize) -> (&mut [f64], &mut [f64]) {
+    let (u, v) = m[c * n..(c + 2) * n].split_at_mut(n);
+    (u, v)
 }
