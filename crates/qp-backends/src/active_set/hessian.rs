@@ -26,6 +26,8 @@ pub(super) struct Hessian {
     j0: Mat<f64>,
     /// Whether the cached `P` is diagonal (then so is `j0`).
     diagonal: bool,
+    /// The diagonal of `j0` (`1/sqrt(p_ii)` for a diagonal `P`).
+    j0_diag: Vec<f64>,
     /// Cholesky factor `L` (lower triangular), used for a dense `P` only.
     l: Mat<f64>,
 }
@@ -39,6 +41,7 @@ impl Hessian {
             valid: false,
             j0: Mat::zeros(n, n),
             diagonal: false,
+            j0_diag: vec![0.0; n],
             l: Mat::zeros(n, n),
         }
     }
@@ -74,6 +77,10 @@ impl Hessian {
     /// `out = J0' v` for the normal `v` (length `n`): `O(n)` for a diagonal `P`, else `O(n^2 / 2)`.
     pub(super) fn j0t_times(&self, v: Normal<'_>, out: &mut [f64]) {
         match v {
+            Normal::Unit { index, sign } if self.diagonal => {
+                out.fill(0.0);
+                out[index] = sign * self.j0_diag[index];
+            }
             Normal::Unit { index, sign } => {
                 for (c, o) in out.iter_mut().enumerate() {
                     *o = if c < index {
@@ -84,8 +91,8 @@ impl Hessian {
                 }
             }
             Normal::Dense(row) if self.diagonal => {
-                for (c, (o, &r)) in out.iter_mut().zip(row).enumerate() {
-                    *o = self.j0[(c, c)] * r;
+                for ((o, &r), &jc) in out.iter_mut().zip(row).zip(&self.j0_diag) {
+                    *o = jc * r;
                 }
             }
             Normal::Dense(row) => {
@@ -99,8 +106,8 @@ impl Hessian {
     /// `x += J0 w` (`J0` upper triangular, diagonal for a diagonal `P`).
     pub(super) fn add_j0_times(&self, w: &[f64], x: &mut [f64]) {
         if self.diagonal {
-            for (c, (xc, &wc)) in x.iter_mut().zip(w).enumerate() {
-                *xc += self.j0[(c, c)] * wc;
+            for ((xc, &wc), &jc) in x.iter_mut().zip(w).zip(&self.j0_diag) {
+                *xc += jc * wc;
             }
         } else {
             for (c, &wc) in w.iter().enumerate() {
@@ -147,7 +154,8 @@ impl Hessian {
                     value,
                 });
             }
-            self.j0[(i, i)] = 1.0 / value.sqrt();
+            self.j0_diag[i] = 1.0 / value.sqrt();
+            self.j0[(i, i)] = self.j0_diag[i];
         }
         Ok(())
     }
