@@ -160,11 +160,15 @@ impl Constraints {
     /// The normalisation of row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`): the cached
     /// one when `row` is bit-identical to the row it was computed for (`known`: it is known to be),
     /// else computed now.
+    #[inline]
     fn normalise(&mut self, r: usize, row: &[f64], sign: f64, known: bool) -> RowNorm {
         let n = self.n;
+        if let (true, Some(norm)) = (known, self.norms[r]) {
+            return norm;
+        }
         let raw = &mut self.raw[r * n..(r + 1) * n];
         if let Some(norm) = self.norms[r] {
-            if known || bits_equal(raw, row) {
+            if bits_equal(raw, row) {
                 return norm;
             }
         }
