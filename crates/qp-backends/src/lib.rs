@@ -55,29 +55,39 @@
 //!
 //! # Linear algebra: faer's storage, plain-loop kernels
 //!
-//! The active-set backend keeps its factors (`L^{-T}`, the working-set basis `J`, the triangle
-//! `R`) in faer `Mat`s, whose columns are contiguous, and runs every kernel (the Cholesky of a
+//! The active-set backend keeps its factors `L^{-T}` and the triangle `R` in faer `Mat`s, whose
+//! columns are contiguous, and the working-set basis `J` in one column-major buffer (so a Givens
+//! rotation borrows two columns by splitting a slice), and runs every kernel (the Cholesky of a
 //! dense `P`, `J' n`, Givens rotations, back substitution, the warm-start Gram solve) as plain
 //! loops over those column slices. The loops exploit what a general routine cannot see: unit
 //! normals (single-variable rows and bounds cost `O(n)`), a diagonal or triangular `L^{-T}`, and
 //! the shrinking null-space block; and they need no scratch stack. Measured on the dense kernel
 //! itself (`kernel/*` in `benches/solve.rs`, `J' n` at n = 10), faer's `matmul` is not slower:
-//! 212 ns against 238 ns for the plain loop, on a machine shared by several builds (load average
-//! about 10 on 2 cores, so absolute figures are inflated several times). The choice rests on the
-//! structure above, not on that kernel.
+//! 101 ns against 99 ns for the plain loop in the run below. The choice rests on the structure
+//! above, not on that kernel.
 //!
 //! # Measured speed
 //!
+//! The machine is shared by several builds, so wall-clock figures are inflated and noisy; the
+//! repeatable measure is the instruction count per solve, from
+//! `valgrind --tool=callgrind` on `examples/profile_solve.rs` (the bench's two alternating
+//! problems; the difference of 11000 and 1000 solves, divided by 10000):
+//!
+//! | path  | instructions / solve |
+//! |-------|----------------------|
+//! | warm  | 7 958 (one equality-constrained check of the remembered working set, 4 rows) |
+//! | cold  | 15 039 (4 dual iterations) |
+//!
 //! `cargo bench -p qp-backends --bench solve --all-features -- --warm-up-time 1 --measurement-time 3`,
-//! controller's QP (7 + 3 variables, 12 rows), medians, same run, same loaded machine as above:
+//! controller's QP (7 + 3 variables, 12 rows), medians, one run, load average 2.5 on 2 cores:
 //!
 //! | bench                         | median    | vs Clarabel |
 //! |-------------------------------|-----------|-------------|
-//! | `controller/active-set-warm`  | 3.1 us    | 1/82        |
-//! | `controller/active-set-cold`  | 5.4 us    | 1/47        |
-//! | `controller/clarabel`         | 254 us    | 1           |
+//! | `controller/active-set-warm`  | 1.16 us   | 1/113       |
+//! | `controller/active-set-cold`  | 2.19 us   | 1/60        |
+//! | `controller/clarabel`         | 131 us    | 1           |
 //!
-//! The targets (warm <= 0.5 us, cold <= 1.5 us) were not demonstrated under that load; rerun the
+//! Under that load the targets (warm <= 0.5 us, cold <= 1.5 us) are not demonstrated; rerun the
 //! bench on an idle machine before quoting absolute figures.
 //!
 //! # Example

@@ -107,6 +107,14 @@ impl ActiveSetSettings {
 /// at all (`iterations = 0`). When the guess fails, the method above runs from `x0`, taking the
 /// guessed rows first whenever they are violated; a wrong guess costs time, never accuracy.
 ///
+/// # Repeated solves
+///
+/// Every solve validates its input, but work on data that did not change is not repeated: a `P`
+/// bit-identical to the last validated one skips its finiteness, symmetry and definiteness checks
+/// and its factorisation; rows of `A` and `G` bit-identical to the rows normalised before keep
+/// their normalisation (and, when all of them are, skip their finiteness check), only their
+/// right-hand sides are rescaled. Changed data is always checked in full.
+///
 /// # Statuses and `x`
 ///
 /// * `Optimal`: `x` satisfies every row within `primal_tol * (1 + |b|)` (normalised rows).
