@@ -35,7 +35,7 @@ impl Default for ClarabelSettings {
 }
 
 /// Normalised inequality rows with a right-hand side above this are left out (see the module docs).
-pub const LOOSE_RHS: f64 = 1e12;
+pub const LOOSE_RHS: f64 = 1e6;
 
 /// Where a row handed to Clarabel comes from.
 #[derive(Debug, Clone, Copy)]
@@ -58,8 +58,12 @@ enum Origin {
 ///   right-hand sides never reach Clarabel, which avoids its wrong `DualInfeasible` verdicts on
 ///   infinite bounds with presolve off;
 /// * inequality rows and bounds looser than [`LOOSE_RHS`] after normalisation left out too: they
-///   bind only where `|x| > 1e12`, and Clarabel loses its way on right-hand sides near `1e16`
-///   (a joint-limit row whose gradient vanishes, `1e-17 u_i <= 1`, is one);
+///   bind only where `|x| > 1e6`, and Clarabel stalls (`AlmostSolved`, reported as
+///   `NumericalTrouble`) when such rows sit next to a solution of size `1e-4`: the joint-limit
+///   bounds of the controller near a joint's mid-range, where the gradient of `h` vanishes, reach
+///   `1e8` to `1e17`. With `1e12` here, 29,998 of the 30,001 steps of `cbf run --backend clarabel`
+///   failed; with `1e6`, none (measured on the default scenario). The active-set backend needs
+///   no such cut-off;
 /// * presolve off (there is nothing left for it to remove) and verbose output off.
 ///
 /// Clarabel builds its own sparse matrices, so this backend allocates on every solve.

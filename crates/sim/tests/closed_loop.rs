@@ -120,8 +120,6 @@ fn jump_breaks_the_pandas_limits() {
 /// The two backends give the same closed-loop trajectory: configurations within 1e-5 rad and
 /// commands within 1e-4 rad/s at every step (interior-point tolerance 1e-8, integrated over 30 s).
 #[test]
-#[ignore = "the clarabel backend returns NumericalTrouble in the loop: the controller passes joint-limit \
-            bounds of ~1e17 (alpha h / dh/dq with dh/dq ~ 0 at a joint's mid-range) instead of +-inf"]
 fn backends_agree_on_the_trace() {
     if !qp_backends::available_backends().contains(&"clarabel") {
         return;
