@@ -122,8 +122,15 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         }),
         None => "no Panda limits checked".to_owned(),
     };
+    let solver = match &s.first_fallback {
+        None => "every QP solved".to_owned(),
+        Some(first) => format!(
+            "{} QPs not solved (zero-velocity fallback), the first at t = {:.3} s: {}",
+            s.non_optimal_steps, first.t, first.reason
+        ),
+    };
     println!(
-        "{}: {} steps in {:.3} s (step p50 {:.2} us, p99 {:.2} us), {limits}; wrote {}",
+        "{}: {} steps in {:.3} s (step p50 {:.2} us, p99 {:.2} us), {solver}, {limits}; wrote {}",
         s.scenario,
         s.steps,
         s.wall_time_s,
