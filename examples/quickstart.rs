@@ -12,6 +12,8 @@
 //!
 //! Run it with `cargo run --release --example quickstart`.
 
+#![allow(clippy::print_stdout)] // an example reports to its user on stdout
+
 use cbf_stack::cbf_core::robot::{joint_limits, FramePosition, RobotSystem};
 use cbf_stack::cbf_core::{
     CbfTask, ClassK, ControllerBuilder, FixedTarget, StateSelection, Tracking,

@@ -8,6 +8,8 @@
 //! while the insertion is still ramping), random transition times and profiles. The runs are
 //! short (a few seconds at 1 kHz) so that the property test stays quick.
 
+#![allow(clippy::print_stdout)] // the ignored test prints the measured peaks for the README
+
 use proptest::prelude::*;
 use sim::scenario::{default_scenario, Event, EventAction, ProfileSpec, Scenario, SwitchSpec};
 use sim::simulate::{run_scenario, NoObserver, RunOptions, RunOutput};
