@@ -5,10 +5,11 @@
 
 mod common;
 
-use common::{assert_kkt, controller_problem, same_x};
+use common::{assert_kkt, controller_problem, same_x, Problem};
 use qp_backends::{
     ActiveSetSettings, ActiveSetSolver, BoundState, QpSolution, QpSolver, QpStatus, WarmStart,
 };
+use test_kit::SplitMix64;
 
 fn cold() -> ActiveSetSettings {
     ActiveSetSettings {
@@ -94,4 +95,89 @@ fn iteration_cap_is_a_status_with_a_finite_x() {
     assert_eq!(info.status, QpStatus::IterationLimit);
     assert!(sol.x.iter().all(|v| v.is_finite()));
     assert!(info.objective.is_finite());
+}
+
+/// The caches behind a warm solve (the constraint list refreshed in place, the guess's factor
+/// reused) must follow every kind of change a caller can make between two solves. A random walk
+/// over one problem (an equality, bounds, an all-zero row, dense and single-variable rows) changes
+/// one thing per solve: a right-hand side, a row's entries, a bound, a row switched off (`h = inf`)
+/// or on, a bound removed or restored, the all-zero row's sign, `P`. After every change the warm
+/// solver must give the status and `x` of a fresh cold solve (1e-9).
+#[test]
+fn cached_structure_follows_every_kind_of_change() {
+    let n = 5;
+    let base = Problem::diagonal(&[2.0, 2.0, 2.0, 20.0, 20.0], vec![0.3, -0.2, 0.1, 0.0, 0.0])
+        .eq(&[1.0, 1.0, 0.0, 0.0, 0.0], 0.4)
+        .leq(&[-3.0, 1.0, -2.0, -1.0, 0.0], -2.0)
+        .leq(&[0.0, 0.0, 0.0, 1.0, -0.1], 0.0)
+        .leq(&[0.0, 0.0, -4.0, 0.0, 0.0], -1.0)
+        .leq(&[0.0; 5], 1.0)
+        .bounds(vec![-1.0; 5], vec![1.0; 5]);
+    let dims = base.dims();
+    let mut warm = ActiveSetSolver::new(dims, ActiveSetSettings::default()).unwrap();
+    let mut sol = QpSolution::new(dims);
+    let mut prob = base.clone();
+    let mut rng = SplitMix64::new(0x5eed_cace);
+    let mut kinds_seen = [0_u32; 8];
+    for step in 0..600 {
+        let kind = (rng.next_u64() % 8) as usize;
+        kinds_seen[kind] += 1;
+        let pick = |rng: &mut SplitMix64, len: usize| (rng.next_u64() % len as u64) as usize;
+        let wiggle = |rng: &mut SplitMix64| (rng.next_u64() % 2001) as f64 / 1000.0 - 1.0;
+        match kind {
+            0 => {
+                let i = pick(&mut rng, 3);
+                prob.h[i] = base.h[i] + wiggle(&mut rng);
+            }
+            1 => prob.b[0] = base.b[0] + 0.5 * wiggle(&mut rng),
+            2 => {
+                let i = pick(&mut rng, n);
+                prob.g[i] = base.g[i] + wiggle(&mut rng);
+            }
+            3 => {
+                let i = pick(&mut rng, n);
+                let lb = prob.lb.as_mut().unwrap();
+                lb[i] = if lb[i].is_finite() {
+                    f64::NEG_INFINITY
+                } else {
+                    -1.0 + 0.5 * wiggle(&mut rng)
+                };
+            }
+            4 => {
+                let i = pick(&mut rng, n);
+                let ub = prob.ub.as_mut().unwrap();
+                ub[i] = if ub[i].is_finite() {
+                    f64::INFINITY
+                } else {
+                    1.0 + 0.5 * wiggle(&mut rng)
+                };
+            }
+            5 => {
+                let i = pick(&mut rng, 3);
+                prob.h[i] = if prob.h[i].is_finite() {
+                    f64::INFINITY
+                } else {
+                    base.h[i]
+                };
+            }
+            6 => prob.h[3] = if prob.h[3] >= 0.0 { -1.0 } else { 1.0 },
+            _ => {
+                let i = pick(&mut rng, 3);
+                prob.p[i * n + i] = 2.0 + wiggle(&mut rng);
+            }
+        }
+        let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
+        let (info_c, sol_c) = prob.solve_with::<ActiveSetSolver>(cold());
+        assert_eq!(info.status, info_c.status, "step {step} (change {kind})");
+        if info.status == QpStatus::Optimal {
+            assert_kkt("warm", &prob, &sol);
+            assert!(
+                same_x(&sol.x, &sol_c.x, 1e-9),
+                "step {step} (change {kind}): {:?} vs {:?}",
+                sol.x,
+                sol_c.x
+            );
+        }
+    }
+    assert!(kinds_seen.iter().all(|&k| k > 30), "{kinds_seen:?}");
 }

@@ -81,7 +81,15 @@ pub(super) struct Constraints {
     /// Normalisation of each row of `[A; G]`, `None` until first computed.
     norms: Vec<Option<RowNorm>>,
     list: Vec<Constraint>,
+    /// Whether `list` was completely built from the current `norms` (a later build with known
+    /// rows and the same pattern of infinite right-hand sides then only refreshes `rhs`).
+    list_valid: bool,
+    /// Incremented whenever the list is rebuilt: equal epochs mean the same constraint ids with the
+    /// same normals (only right-hand sides may differ).
+    epoch: u64,
     n_eq: usize,
+    /// Constraint id of each `A` row, if it is in the list.
+    eq_id: Vec<Option<usize>>,
     /// Constraint id of each `G` row, if it is in the list.
     ineq_id: Vec<Option<usize>>,
     /// Constraint ids of each variable's lower and upper bound, if finite.
@@ -98,7 +106,10 @@ impl Constraints {
             raw: vec![0.0; (m_ineq + m_eq) * n],
             norms: vec![None; m_ineq + m_eq],
             list: Vec::with_capacity(m_ineq + m_eq + 2 * n),
+            list_valid: false,
+            epoch: 0,
             n_eq: 0,
+            eq_id: vec![None; m_eq],
             ineq_id: vec![None; m_ineq],
             lower_id: vec![None; n],
             upper_id: vec![None; n],
@@ -115,15 +126,30 @@ impl Constraints {
 
     /// Fills the list from `qp` (already validated). `tol` is the slack allowed to an all-zero row;
     /// `rows_known` says that [`Constraints::holds`] returned `true` for `qp`.
+    ///
+    /// With `rows_known` and the same rows of `h`, `lb`, `ub` infinite as in the last complete
+    /// build, the list keeps its ids and normals ([`Constraints::epoch`] is unchanged) and only the
+    /// right-hand sides are refreshed.
     pub(super) fn build(&mut self, qp: &QpRef<'_>, tol: f64, rows_known: bool) -> Built {
+        if rows_known && self.list_valid {
+            if let Some(built) = self.refresh_rhs(qp, tol) {
+                return built;
+            }
+        }
+        self.list_valid = false;
+        self.epoch = self.epoch.wrapping_add(1);
         self.list.clear();
+        self.eq_id.fill(None);
         self.ineq_id.fill(None);
         self.lower_id.fill(None);
         self.upper_id.fill(None);
         let m_eq = qp.a.nrows();
         for i in 0..m_eq {
             let norm = self.normalise(i, qp.a.row(i), 1.0, rows_known);
-            if !self.push_row(norm, i, qp.b[i], 1.0, Origin::Eq(i)) && qp.b[i].abs() > tol {
+            let id = self.list.len();
+            if self.push_row(norm, i, qp.b[i], 1.0, Origin::Eq(i)) {
+                self.eq_id[i] = Some(id);
+            } else if qp.b[i].abs() > tol {
                 return Built::ZeroRowViolated(Origin::Eq(i));
             }
         }
@@ -154,7 +180,45 @@ impl Constraints {
                 }
             }
         }
+        self.list_valid = true;
         Built::Ready
+    }
+
+    /// The list's epoch: it changes whenever [`Constraints::build`] rebuilds the list.
+    pub(super) fn epoch(&self) -> u64 {
+        self.epoch
+    }
+
+    /// Rewrites the right-hand sides of the list in place (rows known, list valid); `None` when
+    /// the pattern of infinite `h`, `lb`, `ub` entries differs from the list's (rebuild needed).
+    fn refresh_rhs(&mut self, qp: &QpRef<'_>, tol: f64) -> Option<Built> {
+        let m_eq = qp.a.nrows();
+        for (i, &b) in qp.b.iter().enumerate() {
+            match self.eq_id[i] {
+                Some(id) => self.list[id].rhs = b * self.list[id].scale,
+                None if b.abs() > tol => return Some(Built::ZeroRowViolated(Origin::Eq(i))),
+                None => {}
+            }
+        }
+        for (i, &h) in qp.h.iter().enumerate() {
+            match self.ineq_id[i] {
+                Some(_) if h == f64::INFINITY => return None,
+                Some(id) => self.list[id].rhs = -h * self.list[id].scale,
+                None if h == f64::INFINITY => {}
+                None => {
+                    // Not in the list with a finite h: an all-zero row, or the pattern changed.
+                    if !matches!(self.norms[m_eq + i], Some(RowNorm::Zero)) {
+                        return None;
+                    }
+                    if h < -tol {
+                        return Some(Built::ZeroRowViolated(Origin::Ineq(i)));
+                    }
+                }
+            }
+        }
+        refresh_bounds(&mut self.list, &self.lower_id, qp.lb, 1.0)?;
+        refresh_bounds(&mut self.list, &self.upper_id, qp.ub, -1.0)?;
+        Some(Built::Ready)
     }
 
     /// The normalisation of row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`): the cached
@@ -255,6 +319,29 @@ impl Constraints {
             self.upper_id[i]
         } else {
             self.lower_id[i]
+        }
+    }
+}
+
+/// Rewrites the right-hand sides `sign * bound_i` of one side's bound constraints (`ids` per
+/// variable); `None` when a bound's finiteness no longer matches its presence in the list.
+fn refresh_bounds(
+    list: &mut [Constraint],
+    ids: &[Option<usize>],
+    bounds: Option<&[f64]>,
+    sign: f64,
+) -> Option<()> {
+    match bounds {
+        None => ids.iter().all(Option::is_none).then_some(()),
+        Some(bounds) => {
+            for (&id, &bound) in ids.iter().zip(bounds) {
+                match id {
+                    Some(id) if bound.is_finite() => list[id].rhs = sign * bound,
+                    None if !bound.is_finite() => {}
+                    _ => return None,
+                }
+            }
+            Some(())
         }
     }
 }

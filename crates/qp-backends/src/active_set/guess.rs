@@ -12,6 +12,11 @@
 //! (the KKT conditions hold) and the solve is over: `O(k^2 n)` work for `k` rows, no Givens
 //! rotations. Otherwise nothing is kept and the dual method runs from scratch (preferring the
 //! rows of `W` when it picks the next violated row), so a wrong guess costs time, never accuracy.
+//!
+//! `V` and the Cholesky factor of `V'V` depend only on the normals and on `P`; they are kept and
+//! reused while the guessed rows, the constraint list's epoch and the Hessian's epoch stay the
+//! same (a control loop whose rows and active set do not change then pays `O(k^2 + k n)` for the
+//! right-hand sides only).
 
 use super::constraints::Constraints;
 use super::hessian::Hessian;
@@ -29,6 +34,10 @@ pub(super) struct GuessCheck {
     /// Cholesky factor of `V'V`, row-major lower triangle.
     gram: Vec<f64>,
     w: Vec<f64>,
+    /// What `v` and `gram` currently factor: the rows `factor_ids` of the constraint list at
+    /// `factor_key` (list epoch, Hessian epoch); `None` when they hold nothing usable.
+    factor_key: Option<(u64, u64)>,
+    factor_ids: Vec<usize>,
 }
 
 /// What [`GuessCheck::try_solve`] needs besides the scratch.
@@ -44,6 +53,8 @@ impl GuessCheck {
             v: vec![0.0; n * n],
             gram: vec![0.0; n * n],
             w: vec![0.0; n],
+            factor_key: None,
+            factor_ids: Vec::with_capacity(n),
         }
     }
 
@@ -67,26 +78,15 @@ impl GuessCheck {
         if k > n {
             return false;
         }
-        for (j, &id) in ids.iter().enumerate() {
-            hessian.j0t_times(cons.normal(id), &mut self.v[j * n..(j + 1) * n]);
-        }
-        // Cholesky of the Gram matrix V'V, row-major lower triangle in `gram`.
-        for i in 0..k {
-            for j in 0..=i {
-                let mut s = dot(&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
-                let diag = s;
-                for m in 0..j {
-                    s -= self.gram[i * n + m] * self.gram[j * n + m];
-                }
-                if i == j {
-                    if s.is_nan() || s <= GRAM_PIVOT_REL_TOL * diag {
-                        return false;
-                    }
-                    self.gram[i * n + i] = s.sqrt();
-                } else {
-                    self.gram[i * n + j] = s / self.gram[j * n + j];
-                }
+        let key = (cons.epoch(), hessian.epoch());
+        if self.factor_key != Some(key) || self.factor_ids != ids {
+            self.factor_key = None;
+            if !self.factor(hessian, cons, ids) {
+                return false;
             }
+            self.factor_key = Some(key);
+            self.factor_ids.clear();
+            self.factor_ids.extend_from_slice(ids);
         }
         // lambda = (C C')^{-1} (b - N' x0): forward then back substitution.
         lambda.clear();
@@ -120,6 +120,34 @@ impl GuessCheck {
             let allowed = tol.primal * (1.0 + cons.get(id).rhs.abs());
             if s < -allowed || (guessed && s > allowed) {
                 return false;
+            }
+        }
+        true
+    }
+
+    /// Computes `V = J0' N` and the Cholesky factor of `V'V` for the rows `ids` (at most `n`);
+    /// `false` when a pivot shows the rows (nearly) dependent.
+    fn factor(&mut self, hessian: &Hessian, cons: &Constraints, ids: &[usize]) -> bool {
+        let (n, k) = (self.n, ids.len());
+        for (j, &id) in ids.iter().enumerate() {
+            hessian.j0t_times(cons.normal(id), &mut self.v[j * n..(j + 1) * n]);
+        }
+        // Cholesky of the Gram matrix V'V, row-major lower triangle in `gram`.
+        for i in 0..k {
+            for j in 0..=i {
+                let mut s = dot(&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
+                let diag = s;
+                for m in 0..j {
+                    s -= self.gram[i * n + m] * self.gram[j * n + m];
+                }
+                if i == j {
+                    if s.is_nan() || s <= GRAM_PIVOT_REL_TOL * diag {
+                        return false;
+                    }
+                    self.gram[i * n + i] = s.sqrt();
+                } else {
+                    self.gram[i * n + j] = s / self.gram[j * n + j];
+                }
             }
         }
         true

@@ -22,6 +22,8 @@ pub(super) struct Hessian {
     cached: Vec<f64>,
     /// Whether `cached` holds a validated, factored `P`.
     valid: bool,
+    /// Incremented by every [`Hessian::refactor`]: equal epochs mean the same factor.
+    epoch: u64,
     /// `L^{-T}`, upper triangular (diagonal when `P` is).
     j0: Mat<f64>,
     /// Whether the cached `P` is diagonal (then so is `j0`).
@@ -39,6 +41,7 @@ impl Hessian {
             n,
             cached: vec![0.0; n * n],
             valid: false,
+            epoch: 0,
             j0: Mat::zeros(n, n),
             diagonal: false,
             j0_diag: vec![0.0; n],
@@ -49,6 +52,11 @@ impl Hessian {
     /// `L^{-T}` of the current `P`, column-major with contiguous columns.
     pub(super) fn j0(&self) -> &Mat<f64> {
         &self.j0
+    }
+
+    /// The factor's epoch: it changes with every [`Hessian::refactor`].
+    pub(super) fn epoch(&self) -> u64 {
+        self.epoch
     }
 
     /// Whether the cache holds a validated, factored `P` bit-identical to `p`.
@@ -62,6 +70,7 @@ impl Hessian {
     /// [`QpError::NotSymmetric`] or [`QpError::NotPositiveDefinite`]; the cache is then invalid.
     pub(super) fn refactor(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {
         self.valid = false;
+        self.epoch = self.epoch.wrapping_add(1);
         check_symmetric(p, self.n)?;
         self.diagonal = is_diagonal(p, self.n);
         if self.diagonal {
