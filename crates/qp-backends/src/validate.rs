@@ -52,8 +52,13 @@ pub(crate) fn check_vectors(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError>
     let n = dims.n;
     check_finite_vector("q", qp.q)?;
     check_finite_vector("b", qp.b)?;
-    for (index, &value) in qp.h.iter().enumerate() {
-        if value.is_nan() || value == f64::NEG_INFINITY {
+    // `h_i > -inf` is false exactly for NaN and -inf: one branch-free pass, then the search.
+    if !all_above(qp.h, f64::NEG_INFINITY) {
+        if let Some((index, &value)) =
+            qp.h.iter()
+                .enumerate()
+                .find(|(_, v)| v.is_nan() || **v == f64::NEG_INFINITY)
+        {
             return Err(QpError::NonFiniteVector {
                 what: "h",
                 index,
@@ -62,6 +67,16 @@ pub(crate) fn check_vectors(dims: QpDims, qp: &QpRef<'_>) -> Result<(), QpError>
         }
     }
     check_bounds(qp.lb, qp.ub, n)
+}
+
+/// Whether every entry is `> floor` (false for NaN): a branch-free pass.
+fn all_above(values: &[f64], floor: f64) -> bool {
+    values.iter().fold(true, |ok, &v| ok & (v > floor))
+}
+
+/// Whether every entry is `< ceiling` (false for NaN): a branch-free pass.
+fn all_below(values: &[f64], ceiling: f64) -> bool {
+    values.iter().fold(true, |ok, &v| ok & (v < ceiling))
 }
 
 /// Checks the lengths of a caller's solution buffers against `dims`.
@@ -175,8 +190,12 @@ pub(crate) fn check_finite_matrix(
 fn check_bounds(lb: Option<&[f64]>, ub: Option<&[f64]>, n: usize) -> Result<(), QpError> {
     if let Some(lb) = lb {
         check_len("lb", lb.len(), n)?;
-        for (index, &value) in lb.iter().enumerate() {
-            if value.is_nan() || value == f64::INFINITY {
+        if !all_below(lb, f64::INFINITY) {
+            if let Some((index, &value)) = lb
+                .iter()
+                .enumerate()
+                .find(|(_, v)| v.is_nan() || **v == f64::INFINITY)
+            {
                 return Err(QpError::NonFiniteVector {
                     what: "lb",
                     index,
@@ -187,8 +206,12 @@ fn check_bounds(lb: Option<&[f64]>, ub: Option<&[f64]>, n: usize) -> Result<(), 
     }
     if let Some(ub) = ub {
         check_len("ub", ub.len(), n)?;
-        for (index, &value) in ub.iter().enumerate() {
-            if value.is_nan() || value == f64::NEG_INFINITY {
+        if !all_above(ub, f64::NEG_INFINITY) {
+            if let Some((index, &value)) = ub
+                .iter()
+                .enumerate()
+                .find(|(_, v)| v.is_nan() || **v == f64::NEG_INFINITY)
+            {
                 return Err(QpError::NonFiniteVector {
                     what: "ub",
                     index,
@@ -198,8 +221,11 @@ fn check_bounds(lb: Option<&[f64]>, ub: Option<&[f64]>, n: usize) -> Result<(), 
         }
     }
     if let (Some(lb), Some(ub)) = (lb, ub) {
-        for (index, (&lower, &upper)) in lb.iter().zip(ub).enumerate() {
-            if lower > upper {
+        let ordered = lb.iter().zip(ub).fold(true, |ok, (&l, &u)| ok & (l <= u));
+        if !ordered {
+            if let Some((index, (&lower, &upper))) =
+                lb.iter().zip(ub).enumerate().find(|(_, (l, u))| l > u)
+            {
                 return Err(QpError::InvertedBounds {
                     index,
                     lower,

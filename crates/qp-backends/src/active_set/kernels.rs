@@ -19,14 +19,12 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// Whether `a` and `b` hold bit-identical numbers: one branch-free pass, no NaN semantics.
+/// Whether `a` and `b` hold bit-identical numbers (no NaN semantics: a NaN equals the same NaN,
+/// `0.0` differs from `-0.0`). Compared as `u64` words, which the standard library hands to the
+/// platform's `memcmp`: several times faster than a loop over `f64::to_bits` at these lengths.
 #[inline]
 pub(super) fn bits_equal(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len()
-        && a.iter()
-            .zip(b)
-            .fold(0_u64, |acc, (x, y)| acc | (x.to_bits() ^ y.to_bits()))
-            == 0
+    bytemuck::cast_slice::<f64, u64>(a) == bytemuck::cast_slice::<f64, u64>(b)
 }
 
 /// `y += alpha * x`.
@@ -86,6 +84,15 @@ mod tests {
             let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
             assert!((dot(&a, &b) - naive).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn bits_equal_compares_bit_patterns() {
+        assert!(bits_equal(&[1.0, f64::NAN, -0.0], &[1.0, f64::NAN, -0.0]));
+        assert!(!bits_equal(&[1.0, 0.0], &[1.0, -0.0]));
+        assert!(!bits_equal(&[1.0, 2.0], &[1.0, 2.0 + f64::EPSILON * 2.0]));
+        assert!(!bits_equal(&[1.0], &[1.0, 1.0]));
+        assert!(bits_equal(&[], &[]));
     }
 
     #[test]
