@@ -11,7 +11,7 @@
 //! (`0 <= h_i`); an all-zero row that fails is reported as [`Built::ZeroRowViolated`].
 
 use super::factor::Normal;
-use super::kernels::bits_equal;
+use super::kernels::{bits_equal, dot};
 use crate::problem::QpRef;
 
 /// Where an internal constraint comes from.
@@ -306,6 +306,20 @@ impl Constraints {
     #[inline(always)]
     pub(super) fn slack(&self, id: usize, x: &[f64]) -> f64 {
         self.normal(id).dot(x) - self.list[id].rhs
+    }
+
+    /// Whether `x` satisfies every constraint within `tol * (1 + |b|)`, and those marked in
+    /// `equal` (indexed by id) also with equality to that tolerance.
+    pub(super) fn all_hold(&self, x: &[f64], tol: f64, equal: &[bool]) -> bool {
+        let n = self.n;
+        self.list.iter().zip(equal).all(|(c, &equal)| {
+            let value = match c.shape {
+                Shape::Dense { offset } => dot(&self.rows[offset..offset + n], x),
+                Shape::Unit { index, sign } => sign * x[index],
+            };
+            let (slack, allowed) = (value - c.rhs, tol * (1.0 + c.rhs.abs()));
+            slack >= -allowed && (!equal || slack <= allowed)
+        })
     }
 
     /// The constraint id of `G` row `i`, if that row is in the list.

@@ -20,7 +20,7 @@
 
 use super::constraints::Constraints;
 use super::hessian::Hessian;
-use super::kernels::dot;
+use super::kernels::{axpy, dot};
 
 /// Relative size below which a pivot of `V'V` means the guessed rows are (nearly) dependent.
 const GRAM_PIVOT_REL_TOL: f64 = 1e-10;
@@ -31,11 +31,12 @@ pub(super) struct GuessCheck {
     n: usize,
     /// `V` column-major, column `j` is `J0' n_j`.
     v: Vec<f64>,
-    /// Cholesky factor of `V'V`, row-major lower triangle.
+    /// `X = J0 V` column-major: the minimiser is `x = x0 + X lambda`.
+    x_dir: Vec<f64>,
+    /// Cholesky factor `C` of `V'V = C C'`, row-major lower triangle (row stride `n`).
     gram: Vec<f64>,
-    w: Vec<f64>,
-    /// What `v` and `gram` currently factor: the rows `factor_ids` of the constraint list at
-    /// `factor_key` (list epoch, Hessian epoch); `None` when they hold nothing usable.
+    /// What `v`, `x_dir` and `gram` currently hold: the rows `factor_ids` of the constraint list
+    /// at `factor_key` (list epoch, Hessian epoch); `None` when they hold nothing usable.
     factor_key: Option<(u64, u64)>,
     factor_ids: Vec<usize>,
 }
@@ -46,21 +47,29 @@ pub(super) struct Tolerances {
     pub(super) dual: f64,
 }
 
+/// The starting point of the check.
+pub(super) struct Start<'a> {
+    /// The unconstrained minimiser `x0`.
+    pub(super) x0: &'a [f64],
+    /// Whether `x0 = 0` (then `b - N' x0 = b` needs no products).
+    pub(super) x0_is_zero: bool,
+}
+
 impl GuessCheck {
     pub(super) fn new(n: usize) -> Self {
         Self {
             n,
             v: vec![0.0; n * n],
+            x_dir: vec![0.0; n * n],
             gram: vec![0.0; n * n],
-            w: vec![0.0; n],
             factor_key: None,
             factor_ids: Vec::with_capacity(n),
         }
     }
 
     /// Solves over the rows `ids` (equalities first, `n_eq` of them; `in_guess[id]` marks them)
-    /// starting from `x0`; on success writes the minimiser into `x`, the multipliers into
-    /// `lambda` and returns `true`.
+    /// from `start`; on success writes the minimiser into `x`, the multipliers into `lambda` and
+    /// returns `true`.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn try_solve(
         &mut self,
@@ -69,7 +78,7 @@ impl GuessCheck {
         ids: &[usize],
         n_eq: usize,
         tol: &Tolerances,
-        x0: &[f64],
+        start: &Start<'_>,
         x: &mut [f64],
         lambda: &mut Vec<f64>,
         in_guess: &[bool],
@@ -88,49 +97,51 @@ impl GuessCheck {
             self.factor_ids.clear();
             self.factor_ids.extend_from_slice(ids);
         }
-        // lambda = (C C')^{-1} (b - N' x0): forward then back substitution.
+        // lambda = (C C')^{-1} (b - N' x0): forward substitution ...
         lambda.clear();
         for (i, &id) in ids.iter().enumerate() {
-            let row = &self.gram[i * n..i * n + i];
-            let s = -cons.slack(id, x0) - dot(row, &lambda[..i]);
-            lambda.push(s / self.gram[i * n + i]);
-        }
-        for i in (0..k).rev() {
-            let mut s = lambda[i];
-            for (m, &lm) in lambda.iter().enumerate().take(k).skip(i + 1) {
-                s -= self.gram[m * n + i] * lm;
+            let row = &self.gram[i * n..i * n + i + 1];
+            let mut s = if start.x0_is_zero {
+                cons.get(id).rhs
+            } else {
+                -cons.slack(id, start.x0)
+            };
+            for (&c, &l) in row.iter().zip(lambda.iter()) {
+                s -= c * l;
             }
-            lambda[i] = s / self.gram[i * n + i];
+            lambda.push(s / row[i]);
+        }
+        // ... then back substitution with C'.
+        for i in (0..k).rev() {
+            let (head, tail) = lambda.split_at_mut(i + 1);
+            let mut s = head[i];
+            for (m, &lm) in tail.iter().enumerate() {
+                s -= self.gram[(i + 1 + m) * n + i] * lm;
+            }
+            head[i] = s / self.gram[i * n + i];
         }
         if lambda[n_eq..].iter().any(|&l| l < -tol.dual) {
             return false;
         }
-        // x = x0 + J0 (V lambda).
-        self.w.fill(0.0);
-        for (j, &l) in lambda.iter().enumerate() {
-            for (wc, &vc) in self.w.iter_mut().zip(&self.v[j * n..(j + 1) * n]) {
-                *wc += l * vc;
-            }
+        // x = x0 + X lambda.
+        x.copy_from_slice(start.x0);
+        for (col, &l) in self.x_dir.chunks_exact(n).zip(lambda.iter()) {
+            axpy(l, col, x);
         }
-        x.copy_from_slice(x0);
-        hessian.add_j0_times(&self.w, x);
         // Primal check: guessed rows hold with equality, every other row holds.
-        for (id, &guessed) in in_guess.iter().enumerate().take(cons.len()) {
-            let s = cons.slack(id, x);
-            let allowed = tol.primal * (1.0 + cons.get(id).rhs.abs());
-            if s < -allowed || (guessed && s > allowed) {
-                return false;
-            }
-        }
-        true
+        cons.all_hold(x, tol.primal, in_guess)
     }
 
-    /// Computes `V = J0' N` and the Cholesky factor of `V'V` for the rows `ids` (at most `n`);
-    /// `false` when a pivot shows the rows (nearly) dependent.
+    /// Computes `V = J0' N`, `X = J0 V` and the Cholesky factor of `V'V` for the rows `ids` (at
+    /// most `n`); `false` when a pivot shows the rows (nearly) dependent.
     fn factor(&mut self, hessian: &Hessian, cons: &Constraints, ids: &[usize]) -> bool {
         let (n, k) = (self.n, ids.len());
         for (j, &id) in ids.iter().enumerate() {
-            hessian.j0t_times(cons.normal(id), &mut self.v[j * n..(j + 1) * n]);
+            let v = &mut self.v[j * n..(j + 1) * n];
+            hessian.j0t_times(cons.normal(id), v);
+            let x_dir = &mut self.x_dir[j * n..(j + 1) * n];
+            x_dir.fill(0.0);
+            hessian.add_j0_times(v, x_dir);
         }
         // Cholesky of the Gram matrix V'V, row-major lower triangle in `gram`.
         for i in 0..k {

@@ -30,6 +30,8 @@ pub(super) struct Hessian {
     diagonal: bool,
     /// The diagonal of `j0` (`1/sqrt(p_ii)` for a diagonal `P`).
     j0_diag: Vec<f64>,
+    /// The diagonal of the cached `P`.
+    p_diag: Vec<f64>,
     /// Cholesky factor `L` (lower triangular), used for a dense `P` only.
     l: Mat<f64>,
 }
@@ -45,6 +47,7 @@ impl Hessian {
             j0: Mat::zeros(n, n),
             diagonal: false,
             j0_diag: vec![0.0; n],
+            p_diag: vec![0.0; n],
             l: Mat::zeros(n, n),
         }
     }
@@ -79,6 +82,14 @@ impl Hessian {
             self.factor_dense(p, backend)?;
         }
         self.cached.copy_from_slice(p);
+        for (i, (d, row)) in self
+            .p_diag
+            .iter_mut()
+            .zip(p.chunks_exact(self.n))
+            .enumerate()
+        {
+            *d = row[i];
+        }
         self.valid = true;
         Ok(())
     }
@@ -128,26 +139,31 @@ impl Hessian {
     /// The cost `1/2 x'Px + q'x` for the cached `P`: `O(n)` when it is diagonal, else `None`
     /// (the caller then evaluates it on the full matrix).
     pub(super) fn diagonal_objective(&self, q: &[f64], x: &[f64]) -> Option<f64> {
-        let n = self.n;
         self.diagonal.then(|| {
             x.iter()
                 .zip(q)
-                .zip(self.cached.iter().step_by(n + 1))
+                .zip(&self.p_diag)
                 .map(|((&xi, &qi), &pii)| xi * (0.5 * pii * xi + qi))
                 .sum()
         })
     }
 
-    /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch;
-    /// `q = 0` (the controller's case) costs one pass over `q`.
-    pub(super) fn unconstrained_minimiser(&self, q: &[f64], tmp: &mut [f64], x0: &mut [f64]) {
+    /// Writes `x0 = -P^{-1} q = -J0 (J0' q)` into `x0`, using `tmp` (length `n`) as scratch, and
+    /// returns whether `x0 = 0`: `q = 0` (the controller's case) costs one pass over `q`.
+    pub(super) fn unconstrained_minimiser(
+        &self,
+        q: &[f64],
+        tmp: &mut [f64],
+        x0: &mut [f64],
+    ) -> bool {
         x0.fill(0.0);
-        if q.iter().all(|&v| v == 0.0) {
-            return;
+        if q.iter().fold(true, |zero, &v| zero & (v == 0.0)) {
+            return true;
         }
         self.j0t_times(Normal::Dense(q), tmp);
         tmp.iter_mut().for_each(|t| *t = -*t);
         self.add_j0_times(tmp, x0);
+        false
     }
 
     fn factor_diagonal(&mut self, p: &[f64], backend: &'static str) -> Result<(), QpError> {

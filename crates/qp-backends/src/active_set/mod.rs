@@ -8,7 +8,7 @@ mod kernels;
 
 use constraints::{Built, Constraints, Origin};
 use factor::WorkingSet;
-use guess::{GuessCheck, Tolerances};
+use guess::{GuessCheck, Start, Tolerances};
 use hessian::Hessian;
 use kernels::axpy;
 
@@ -131,6 +131,8 @@ pub struct ActiveSetSolver {
     cons: Constraints,
     ws: WorkingSet,
     x0: Vec<f64>,
+    /// Whether `x0 = 0` (`q = 0`).
+    x0_is_zero: bool,
     x: Vec<f64>,
     tmp: Vec<f64>,
     guess: GuessCheck,
@@ -218,7 +220,10 @@ impl ActiveSetSolver {
             &self.guess_ids,
             self.cons.n_eq(),
             &tol,
-            &self.x0,
+            &Start {
+                x0: &self.x0,
+                x0_is_zero: self.x0_is_zero,
+            },
             &mut self.x,
             &mut self.lambda,
             &self.preferred,
@@ -322,7 +327,8 @@ impl ActiveSetSolver {
     /// Runs the method on validated data (`rows_known`: [`Constraints::holds`] was true); returns
     /// the status and the iteration count.
     fn run(&mut self, qp: &QpRef<'_>, rows_known: bool) -> (QpStatus, u32) {
-        self.hessian
+        self.x0_is_zero = self
+            .hessian
             .unconstrained_minimiser(qp.q, &mut self.tmp, &mut self.x0);
         self.x.copy_from_slice(&self.x0);
         self.active.clear();
@@ -400,6 +406,7 @@ impl QpSolver for ActiveSetSolver {
             cons: Constraints::new(n, m_ineq, m_eq),
             ws: WorkingSet::new(n),
             x0: vec![0.0; n],
+            x0_is_zero: true,
             x: vec![0.0; n],
             tmp: vec![0.0; n],
             guess: GuessCheck::new(n),
