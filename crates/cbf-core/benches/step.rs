@@ -1,66 +1,19 @@
 //! Criterion bench of `Controller::step` for the paper's configuration (MATH.md section 8) with the
 //! kinematics stubbed by fixed Jacobians, so it measures task evaluation + QP assembly + solve:
 //! 7 joints, joint limits (safety, as bounds), a 3-D position task and a 2-D image-point task (soft,
-//! image above position, kappa = 10), plus a soft posture task (3 soft tasks).
+//! image above position, kappa = 10), plus a soft posture task (3 soft tasks). The configuration is
+//! in `paper_config/mod.rs`, shared with `examples/profile_step.rs`.
 
-use cbf_core::{
-    AffineOutput, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget, JointLimits,
-    StateSelection, Tracking, VelocityResolved,
-};
+mod paper_config;
+
 use criterion::{criterion_group, criterion_main, Criterion};
-use priority::{FixedPriority, InsertionForm, Stack};
+use paper_config::{controller, state};
 use qp_backends::{ActiveSetSolver, QpDims, QpSolution, QpSolver};
 use std::hint::black_box;
 
-const Q_MIN: [f64; 7] = [
-    -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973,
-];
-const Q_MAX: [f64; 7] = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973];
-const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
-
-/// A deterministic, full-rank 'Jacobian' of `rows x 7`.
-fn jacobian(rows: usize, seed: f64) -> Vec<f64> {
-    (0..rows * 7)
-        .map(|i| ((i as f64 + 1.0) * seed).sin())
-        .collect()
-}
-
-fn controller() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriority> {
-    // Soft tasks (columns of K): position 0, image 1, posture 2; image > position > posture.
-    let stack = Stack::from_indices(vec![vec![1], vec![0], vec![2]], 3).unwrap();
-    let prio = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
-    let gamma = ClassK::linear(1.0).unwrap();
-    let limits = JointLimits::new(Q_MIN, Q_MAX, 1.0, ClassK::linear(10.0).unwrap()).unwrap();
-    let position = CbfTask::soft(
-        AffineOutput::new(jacobian(3, 0.7), [0.3, 0.0, 0.5]).unwrap(),
-        Tracking::new(1.0, FixedTarget::new([0.5, 0.2, 0.4]).unwrap()).unwrap(),
-        gamma.clone(),
-    );
-    let image = CbfTask::soft(
-        AffineOutput::new(jacobian(2, 1.3), [0.0, 0.0]).unwrap(),
-        Tracking::new(1.0, FixedTarget::new([0.1, -0.05]).unwrap()).unwrap(),
-        gamma.clone(),
-    );
-    let posture = CbfTask::soft(
-        StateSelection::new([0, 1, 2, 3, 4, 5, 6]),
-        Tracking::new(0.1, FixedTarget::new(READY).unwrap()).unwrap(),
-        gamma,
-    );
-    ControllerBuilder::new(VelocityResolved::new(7))
-        .task("limits", limits)
-        .task("position", position)
-        .task("image", image)
-        .task("posture", posture)
-        .slack_weight(10.0)
-        .build::<ActiveSetSolver, _>(prio, Default::default())
-        .unwrap()
-}
-
 fn bench_step(c: &mut Criterion) {
     let mut ctl = controller();
-    let mut q = READY;
-    q[0] = 0.2;
-    q[3] = -2.0;
+    let q = state();
     // Settle the warm start on the state's active set, as in a running control loop.
     ctl.step(&q, 0.0).unwrap();
     c.bench_function("step_paper_config_7dof_3soft", |b| {
@@ -75,9 +28,7 @@ fn bench_step(c: &mut Criterion) {
 /// of `step` spent in the backend.
 fn bench_solve_only(c: &mut Criterion) {
     let mut ctl = controller();
-    let mut q = READY;
-    q[0] = 0.2;
-    q[3] = -2.0;
+    let q = state();
     ctl.step(&q, 0.0).unwrap();
     let qp = ctl.last_qp();
     let dims = QpDims {
