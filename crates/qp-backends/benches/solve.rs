@@ -4,6 +4,8 @@
 //! * `controller/active-set-warm`: solved again after a small change of data (each iteration
 //!   alternates between two problems whose task right-hand sides differ by 1e-2), warm-started
 //!   from the previous working set: the 1 kHz control loop;
+//! * `controller/active-set-warm-moving`: the same, but the task rows' entries also change by
+//!   ~1e-3 between the two problems, as a moving robot's Jacobians do (so no factor is reused);
 //! * `controller/active-set-cold`: the same with warm start off;
 //! * `controller/clarabel`: the same problems on Clarabel (interior point), for the ratio;
 //! * `kernel/*`: `d = J' n` at n = 10 written as plain loops vs faer's `matmul`, the measurement
@@ -16,11 +18,16 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
 #[cfg(feature = "active-set")]
-fn solve_loop<S: qp_backends::QpSolver>(c: &mut Criterion, name: &str, settings: S::Settings) {
+fn solve_loop<S: qp_backends::QpSolver>(
+    c: &mut Criterion,
+    name: &str,
+    turn: f64,
+    settings: S::Settings,
+) {
     use qp_backends::QpSolution;
     let problems = [
         common::controller_problem(0.0),
-        common::controller_problem(0.01),
+        common::controller_problem_moved(0.01, turn),
     ];
     let mut solver = S::new(problems[0].dims(), settings).unwrap();
     let mut sol = QpSolution::new(problems[0].dims());
@@ -43,11 +50,19 @@ fn controller(c: &mut Criterion) {
         solve_loop::<ActiveSetSolver>(
             c,
             "controller/active-set-warm",
+            0.0,
+            ActiveSetSettings::default(),
+        );
+        solve_loop::<ActiveSetSolver>(
+            c,
+            "controller/active-set-warm-moving",
+            1e-3,
             ActiveSetSettings::default(),
         );
         solve_loop::<ActiveSetSolver>(
             c,
             "controller/active-set-cold",
+            0.0,
             ActiveSetSettings {
                 warm_start: false,
                 ..Default::default()
@@ -55,7 +70,7 @@ fn controller(c: &mut Criterion) {
         );
     }
     #[cfg(all(feature = "active-set", feature = "clarabel"))]
-    solve_loop::<qp_backends::ClarabelSolver>(c, "controller/clarabel", Default::default());
+    solve_loop::<qp_backends::ClarabelSolver>(c, "controller/clarabel", 0.0, Default::default());
     let _ = c;
 }
 

@@ -9,7 +9,8 @@
 //! valgrind --tool=callgrind target/release/examples/profile_solve cold 10000
 //! ```
 //!
-//! Arguments: `warm` (default) or `cold`, then the number of solves (default 10000). Dividing the
+//! Arguments: `warm` (default), `moving` (warm, and the task rows' entries change by ~1e-3 too,
+//! as a moving robot's Jacobians do) or `cold`, then the number of solves (default 10000). Dividing the
 //! difference of two runs' totals by the difference of their solve counts gives instructions per
 //! solve without the set-up.
 
@@ -24,11 +25,12 @@ use std::hint::black_box;
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let warm_start = match args.next().as_deref() {
-        None | Some("warm") => true,
-        Some("cold") => false,
+    let (warm_start, turn) = match args.next().as_deref() {
+        None | Some("warm") => (true, 0.0),
+        Some("moving") => (true, 1e-3),
+        Some("cold") => (false, 0.0),
         Some(other) => {
-            eprintln!("profile_solve: expected `warm` or `cold`, got `{other}`");
+            eprintln!("profile_solve: expected `warm`, `moving` or `cold`, got `{other}`");
             std::process::exit(2);
         }
     };
@@ -42,7 +44,7 @@ fn main() {
     };
     let problems = [
         common::controller_problem(0.0),
-        common::controller_problem(0.01),
+        common::controller_problem_moved(0.01, turn),
     ];
     let settings = ActiveSetSettings {
         warm_start,
@@ -60,6 +62,10 @@ fn main() {
     }
     println!(
         "{count} solves ({}), {iterations} dual iterations in all",
-        if warm_start { "warm" } else { "cold" }
+        match (warm_start, turn != 0.0) {
+            (true, false) => "warm",
+            (true, true) => "moving",
+            (false, _) => "cold",
+        }
     );
 }

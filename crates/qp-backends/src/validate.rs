@@ -187,6 +187,30 @@ pub(crate) fn check_finite_matrix(
     }
 }
 
+/// Checks that every entry of row `row` of the matrix `what` is finite.
+///
+/// # Errors
+/// [`QpError::NonFiniteMatrix`] with the row and column of the first bad entry.
+#[cfg(feature = "active-set")]
+pub(crate) fn check_finite_row(
+    what: &'static str,
+    row: usize,
+    values: &[f64],
+) -> Result<(), QpError> {
+    if all_finite(values) {
+        return Ok(());
+    }
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(col) => Err(QpError::NonFiniteMatrix {
+            what,
+            row,
+            col,
+            value: values[col],
+        }),
+        None => Ok(()),
+    }
+}
+
 fn check_bounds(lb: Option<&[f64]>, ub: Option<&[f64]>, n: usize) -> Result<(), QpError> {
     if let Some(lb) = lb {
         check_len("lb", lb.len(), n)?;

@@ -12,7 +12,8 @@
 
 use super::factor::Normal;
 use super::kernels::{bits_equal, dot};
-use crate::problem::QpRef;
+use crate::problem::{QpError, QpRef};
+use crate::validate::check_finite_row;
 
 /// Where an internal constraint comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,8 +85,8 @@ pub(super) struct Constraints {
     /// Whether `list` was completely built from the current `norms` (a later build with known
     /// rows and the same pattern of infinite right-hand sides then only refreshes `rhs`).
     list_valid: bool,
-    /// Incremented whenever the list is rebuilt: equal epochs mean the same constraint ids with the
-    /// same normals (only right-hand sides may differ).
+    /// Changed whenever the list is rebuilt or a normal in it changes: equal epochs mean the same
+    /// constraint ids with the same normals (only right-hand sides may differ).
     epoch: u64,
     n_eq: usize,
     /// Constraint id of each `A` row, if it is in the list.
@@ -116,22 +117,63 @@ impl Constraints {
         }
     }
 
-    /// Whether every row of `qp`'s `[A; G]` is bit-identical to a row normalised before (then
-    /// those rows were validated finite, and [`Constraints::build`] may skip comparing them).
-    pub(super) fn holds(&self, qp: &QpRef<'_>) -> bool {
+    /// Brings the cached normalisations up to date with `qp`'s rows of `[G; A]`: a row
+    /// bit-identical to the one normalised before keeps its normalisation; any other row is
+    /// checked finite, then normalised (and the list must be rebuilt).
+    ///
+    /// # Errors
+    /// [`QpError::NonFiniteMatrix`] naming `"G"` or `"A"`, the row and the column.
+    pub(super) fn sync_rows(&mut self, qp: &QpRef<'_>) -> Result<(), QpError> {
+        // The common case first: every row as before, compared in two long runs.
         let (a, g) = (qp.a.as_slice(), qp.g.as_slice());
-        let (raw_a, raw_g) = self.raw.split_at(a.len().min(self.raw.len()));
-        self.norms.iter().all(Option::is_some) && bits_equal(raw_a, a) && bits_equal(raw_g, g)
+        let (raw_a, raw_g) = self.raw.split_at(a.len());
+        if self.norms.iter().all(Option::is_some) && bits_equal(raw_a, a) && bits_equal(raw_g, g) {
+            return Ok(());
+        }
+        let m_eq = qp.a.nrows();
+        for i in 0..qp.g.nrows() {
+            self.sync_row(m_eq + i, qp.g.row(i), -1.0, ("G", i))?;
+        }
+        for i in 0..m_eq {
+            self.sync_row(i, qp.a.row(i), 1.0, ("A", i))?;
+        }
+        Ok(())
     }
 
-    /// Fills the list from `qp` (already validated). `tol` is the slack allowed to an all-zero row;
-    /// `rows_known` says that [`Constraints::holds`] returned `true` for `qp`.
+    /// [`Constraints::sync_rows`] for row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`),
+    /// which is row `at.1` of matrix `at.0` in the problem.
+    #[inline]
+    fn sync_row(
+        &mut self,
+        r: usize,
+        row: &[f64],
+        sign: f64,
+        at: (&'static str, usize),
+    ) -> Result<(), QpError> {
+        let n = self.n;
+        let raw = &mut self.raw[r * n..(r + 1) * n];
+        if self.norms[r].is_some() && bits_equal(raw, row) {
+            return Ok(());
+        }
+        check_finite_row(at.0, at.1, row)?;
+        self.list_valid = false;
+        raw.copy_from_slice(row);
+        self.norms[r] = Some(normalise_into(
+            row,
+            sign,
+            &mut self.rows[r * n..(r + 1) * n],
+        ));
+        Ok(())
+    }
+
+    /// Fills the list from `qp` (validated, its rows passed to [`Constraints::sync_rows`]). `tol`
+    /// is the slack allowed to an all-zero row.
     ///
-    /// With `rows_known` and the same rows of `h`, `lb`, `ub` infinite as in the last complete
-    /// build, the list keeps its ids and normals ([`Constraints::epoch`] is unchanged) and only the
-    /// right-hand sides are refreshed.
-    pub(super) fn build(&mut self, qp: &QpRef<'_>, tol: f64, rows_known: bool) -> Built {
-        if rows_known && self.list_valid {
+    /// While no row changed and the same rows are in the list as in the last complete build (the
+    /// same rows of `h` and the same bounds infinite), the list keeps its ids and normals
+    /// ([`Constraints::epoch`] stays) and only the right-hand sides are rewritten.
+    pub(super) fn build(&mut self, qp: &QpRef<'_>, tol: f64) -> Built {
+        if self.list_valid {
             if let Some(built) = self.refresh_rhs(qp, tol) {
                 return built;
             }
@@ -145,12 +187,13 @@ impl Constraints {
         self.upper_id.fill(None);
         let m_eq = qp.a.nrows();
         for i in 0..m_eq {
-            let norm = self.normalise(i, qp.a.row(i), 1.0, rows_known);
-            let id = self.list.len();
-            if self.push_row(norm, i, qp.b[i], 1.0, Origin::Eq(i)) {
-                self.eq_id[i] = Some(id);
-            } else if qp.b[i].abs() > tol {
-                return Built::ZeroRowViolated(Origin::Eq(i));
+            match self.constraint(i, qp.b[i], 1.0, Origin::Eq(i)) {
+                Some(c) => {
+                    self.eq_id[i] = Some(self.list.len());
+                    self.list.push(c);
+                }
+                None if qp.b[i].abs() > tol => return Built::ZeroRowViolated(Origin::Eq(i)),
+                None => {}
             }
         }
         self.n_eq = self.list.len();
@@ -158,12 +201,13 @@ impl Constraints {
             if qp.h[i] == f64::INFINITY {
                 continue;
             }
-            let norm = self.normalise(m_eq + i, qp.g.row(i), -1.0, rows_known);
-            let id = self.list.len();
-            if self.push_row(norm, m_eq + i, qp.h[i], -1.0, Origin::Ineq(i)) {
-                self.ineq_id[i] = Some(id);
-            } else if qp.h[i] < -tol {
-                return Built::ZeroRowViolated(Origin::Ineq(i));
+            match self.constraint(m_eq + i, qp.h[i], -1.0, Origin::Ineq(i)) {
+                Some(c) => {
+                    self.ineq_id[i] = Some(self.list.len());
+                    self.list.push(c);
+                }
+                None if qp.h[i] < -tol => return Built::ZeroRowViolated(Origin::Ineq(i)),
+                None => {}
             }
         }
         for i in 0..self.n {
@@ -184,13 +228,13 @@ impl Constraints {
         Built::Ready
     }
 
-    /// The list's epoch: it changes whenever [`Constraints::build`] rebuilds the list.
+    /// The list's epoch: equal epochs mean the same constraint ids with the same normals.
     pub(super) fn epoch(&self) -> u64 {
         self.epoch
     }
 
-    /// Rewrites the right-hand sides of the list in place (rows known, list valid); `None` when
-    /// the pattern of infinite `h`, `lb`, `ub` entries differs from the list's (rebuild needed).
+    /// Rewrites the right-hand sides of the valid list in place; `None` when the pattern of
+    /// infinite `h`, `lb`, `ub` entries differs from the list's (rebuild needed).
     fn refresh_rhs(&mut self, qp: &QpRef<'_>, tol: f64) -> Option<Built> {
         let m_eq = qp.a.nrows();
         for (i, &b) in qp.b.iter().enumerate() {
@@ -221,32 +265,11 @@ impl Constraints {
         Some(Built::Ready)
     }
 
-    /// The normalisation of row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`): the cached
-    /// one when `row` is bit-identical to the row it was computed for (`known`: it is known to be),
-    /// else computed now.
-    #[inline]
-    fn normalise(&mut self, r: usize, row: &[f64], sign: f64, known: bool) -> RowNorm {
-        let n = self.n;
-        if let (true, Some(norm)) = (known, self.norms[r]) {
-            return norm;
-        }
-        let raw = &mut self.raw[r * n..(r + 1) * n];
-        if let Some(norm) = self.norms[r] {
-            if bits_equal(raw, row) {
-                return norm;
-            }
-        }
-        raw.copy_from_slice(row);
-        let norm = normalise_into(row, sign, &mut self.rows[r * n..(r + 1) * n]);
-        self.norms[r] = Some(norm);
-        norm
-    }
-
-    /// Pushes row `r` of `[A; G]`, normalised as `norm`, with rhs `sign * rhs * scale`; returns
-    /// `false` (pushing nothing) for an all-zero row.
-    fn push_row(&mut self, norm: RowNorm, r: usize, rhs: f64, sign: f64, origin: Origin) -> bool {
-        let (shape, scale) = match norm {
-            RowNorm::Zero => return false,
+    /// The constraint of row `r` of `[A; G]` (normalised by [`Constraints::sync_rows`]) with rhs
+    /// `sign * rhs * scale`; `None` for an all-zero row.
+    fn constraint(&self, r: usize, rhs: f64, sign: f64, origin: Origin) -> Option<Constraint> {
+        let (shape, scale) = match self.norms[r]? {
+            RowNorm::Zero => return None,
             RowNorm::Unit {
                 index,
                 sign: s,
@@ -260,13 +283,12 @@ impl Constraints {
             ),
             RowNorm::Dense { scale } => (Shape::Dense { offset: r * self.n }, scale),
         };
-        self.list.push(Constraint {
+        Some(Constraint {
             origin,
             shape,
             rhs: sign * rhs * scale,
             scale,
-        });
-        true
+        })
     }
 
     fn push_unit(&mut self, index: usize, sign: f64, rhs: f64, origin: Origin) {
@@ -363,17 +385,17 @@ fn refresh_bounds(
 /// Normalises `sign * row` into `dst` when it has several non-zero entries; entries below
 /// `f64::MIN_POSITIVE` (subnormal) count as zero: they carry no usable direction.
 fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
-    let mut nonzeros = 0;
-    let mut last = 0;
-    let mut max_abs = 0.0_f64;
-    let mut sum_sq = 0.0;
+    // One branch-free pass: count, last index, largest magnitude and sum of squares of the usable
+    // (normal, non-subnormal) entries.
+    let (mut nonzeros, mut last) = (0_usize, 0_usize);
+    let (mut max_abs, mut sum_sq) = (0.0_f64, 0.0_f64);
     for (j, &v) in row.iter().enumerate() {
-        if v.abs() >= f64::MIN_POSITIVE {
-            nonzeros += 1;
-            last = j;
-            max_abs = max_abs.max(v.abs());
-            sum_sq += v * v;
-        }
+        let usable = v.abs() >= f64::MIN_POSITIVE;
+        let v = if usable { v } else { 0.0 };
+        nonzeros += usize::from(usable);
+        last = if usable { j } else { last };
+        max_abs = max_abs.max(v.abs());
+        sum_sq += v * v;
     }
     match nonzeros {
         0 => return RowNorm::Zero,
@@ -400,9 +422,10 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
                 .sqrt()
     };
     let scale = 1.0 / norm;
+    let signed_scale = sign * scale;
     for (d, &v) in dst.iter_mut().zip(row) {
         *d = if v.abs() >= f64::MIN_POSITIVE {
-            sign * v * scale
+            signed_scale * v
         } else {
             0.0
         };

@@ -20,11 +20,23 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Whether `a` and `b` hold bit-identical numbers (no NaN semantics: a NaN equals the same NaN,
-/// `0.0` differs from `-0.0`). Compared as `u64` words, which the standard library hands to the
-/// platform's `memcmp`: several times faster than a loop over `f64::to_bits` at these lengths.
+/// `0.0` differs from `-0.0`). Compared as `u64` words: short slices (a row) in an inline
+/// branch-free loop, longer ones (a whole `P`) by the platform's `memcmp`, to which the standard
+/// library hands `[u64]` equality and which is several times faster at those lengths.
 #[inline]
 pub(super) fn bits_equal(a: &[f64], b: &[f64]) -> bool {
-    bytemuck::cast_slice::<f64, u64>(a) == bytemuck::cast_slice::<f64, u64>(b)
+    let (a, b) = (
+        bytemuck::cast_slice::<f64, u64>(a),
+        bytemuck::cast_slice::<f64, u64>(b),
+    );
+    if a.len() != b.len() {
+        return false;
+    }
+    if a.len() <= 16 {
+        a.iter().zip(b).fold(0, |acc, (x, y)| acc | (x ^ y)) == 0
+    } else {
+        a == b
+    }
 }
 
 /// `y += alpha * x`.

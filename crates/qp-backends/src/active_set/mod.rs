@@ -324,9 +324,9 @@ impl ActiveSetSolver {
         QpStatus::Optimal
     }
 
-    /// Runs the method on validated data (`rows_known`: [`Constraints::holds`] was true); returns
-    /// the status and the iteration count.
-    fn run(&mut self, qp: &QpRef<'_>, rows_known: bool) -> (QpStatus, u32) {
+    /// Runs the method on validated data (rows synchronised); returns the status and the
+    /// iteration count.
+    fn run(&mut self, qp: &QpRef<'_>) -> (QpStatus, u32) {
         self.x0_is_zero = self
             .hessian
             .unconstrained_minimiser(qp.q, &mut self.tmp, &mut self.x0);
@@ -336,8 +336,7 @@ impl ActiveSetSolver {
         self.n_eq_active = 0;
         self.is_active.fill(false);
         self.preferred.fill(false);
-        if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol, rows_known)
-        {
+        if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol) {
             return (QpStatus::Infeasible, 0);
         }
         if self.warm_pending && self.try_guess() {
@@ -436,17 +435,13 @@ impl QpSolver for ActiveSetSolver {
         if !p_known {
             check_finite_matrix("P", p, n)?;
         }
-        let rows_known = self.cons.holds(qp);
-        if !rows_known {
-            check_finite_matrix("G", qp.g.as_slice(), n)?;
-            check_finite_matrix("A", qp.a.as_slice(), n)?;
-        }
+        self.cons.sync_rows(qp)?;
         check_vectors(self.dims, qp)?;
         check_solution(self.dims, out)?;
         if !p_known {
             self.hessian.refactor(p, Self::NAME)?;
         }
-        let (mut status, iterations) = self.run(qp, rows_known);
+        let (mut status, iterations) = self.run(qp);
         let finite = self.x.iter().chain(&self.lambda).all(|v| v.is_finite());
         if !finite {
             status = QpStatus::NumericalTrouble;

@@ -295,6 +295,13 @@ impl Controller {
 /// that conflict (so slacks are needed), 2 priority rows. `shift` perturbs the task data a little,
 /// as one control step to the next does.
 pub fn controller_problem(shift: f64) -> Problem {
+    controller_problem_moved(shift, 0.0)
+}
+
+/// [`controller_problem`] with the task rows' entries also changed by the relative amount `turn`
+/// (entry `j` scaled by `1 + turn * (j + 1)`): the next control step of a moving robot, whose task
+/// Jacobians change a little along with the right-hand sides.
+pub fn controller_problem_moved(shift: f64, turn: f64) -> Problem {
     let c = Controller {
         n_u: 7,
         n_d: 3,
@@ -317,6 +324,11 @@ pub fn controller_problem(shift: f64) -> Problem {
     .into_iter()
     .enumerate()
     {
+        let a: Vec<f64> = a
+            .iter()
+            .enumerate()
+            .map(|(j, v)| v * (1.0 + turn * (j + 1) as f64))
+            .collect();
         let (row, h) = c.task_row(&a, m, b);
         p = p.leq(&row, h);
     }
