@@ -385,16 +385,13 @@ fn refresh_bounds(
 /// Normalises `sign * row` into `dst` when it has several non-zero entries; entries below
 /// `f64::MIN_POSITIVE` (subnormal) count as zero: they carry no usable direction.
 fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
-    // One branch-free pass: count, last index, largest magnitude and sum of squares of the usable
-    // (normal, non-subnormal) entries.
-    let (mut nonzeros, mut last) = (0_usize, 0_usize);
-    let (mut max_abs, mut sum_sq) = (0.0_f64, 0.0_f64);
+    // One branch-free pass: count and last index of the usable (normal, non-subnormal) entries,
+    // and the sum of squares (a subnormal's square is 0).
+    let (mut nonzeros, mut last, mut sum_sq) = (0_usize, 0_usize, 0.0_f64);
     for (j, &v) in row.iter().enumerate() {
         let usable = v.abs() >= f64::MIN_POSITIVE;
-        let v = if usable { v } else { 0.0 };
         nonzeros += usize::from(usable);
         last = if usable { j } else { last };
-        max_abs = max_abs.max(v.abs());
         sum_sq += v * v;
     }
     match nonzeros {
@@ -408,11 +405,13 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
         }
         _ => {}
     }
-    // Squares of entries within 1e-150..1e150 neither overflow nor lose precision to underflow;
-    // outside that range the norm is computed on the row divided by its largest entry.
-    let norm = if (1e-150..=1e150).contains(&max_abs) {
+    // A finite sum of squares of at least 1e-290 neither overflowed nor lost relative precision
+    // to underflow (squares below f64::MIN_POSITIVE then weigh less than 1e-17 of it); otherwise
+    // the norm is computed on the row divided by its largest entry.
+    let norm = if sum_sq.is_finite() && sum_sq >= 1e-290 {
         sum_sq.sqrt()
     } else {
+        let max_abs = row.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let inv_max = 1.0 / max_abs;
         max_abs
             * row
