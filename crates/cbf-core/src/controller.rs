@@ -7,7 +7,9 @@ use std::time::{Duration, Instant};
 use priority::{InsertionForm, Prioritization};
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart};
 
-use crate::error::{check_finite_eval, check_positive, ConfigError, EvalError, StepError};
+use crate::error::{
+    check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError, StepError,
+};
 use crate::report::{FallbackReason, StepInfo, StepOutcome, TaskReport};
 use crate::system::{ControlAffine, Structure};
 use crate::task::{Criticality, Task, TaskRowsMut};
@@ -150,8 +152,9 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                             source,
                         });
                     }
+                    let first_bound = bound_rows.len();
                     bound_rows.extend(indices.iter().enumerate().map(|(r, &j)| (n_rows + r, j)));
-                    Placement::Bounds
+                    Placement::Bounds { first_bound }
                 }
                 None => {
                     n_dense += count;
@@ -265,8 +268,9 @@ impl<S: ControlAffine> ControllerBuilder<S> {
 enum Placement {
     /// General rows of `G z <= h`, starting at this QP row.
     Dense { first_qp_row: usize },
-    /// Bounds on single inputs (safety rows on one variable of a kinematic system).
-    Bounds,
+    /// Bounds on single inputs (safety rows on one variable of a kinematic system), listed in
+    /// `Controller::bound_rows` from this index on.
+    Bounds { first_bound: usize },
 }
 
 #[derive(Debug, Clone)]
@@ -391,7 +395,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         let (outcome, iterations) = match result {
             Ok(info)
                 if info.status == QpStatus::Optimal
-                    && self.solution.x.iter().all(|v| v.is_finite()) =>
+                    && first_non_finite(&self.solution.x).is_none() =>
             {
                 self.u.copy_from_slice(&self.solution.x[..self.n_u]);
                 self.delta.copy_from_slice(&self.solution.x[self.n_u..]);
@@ -422,7 +426,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 got: x.len(),
             });
         }
-        if let Some(index) = x.iter().position(|v| !v.is_finite()) {
+        if let Some(index) = first_non_finite(x) {
             return Err(StepError::NonFiniteState {
                 index,
                 value: x[index],
@@ -438,7 +442,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.prioritization.k_at(t, &mut self.k);
         self.prioritization.rho_at(t, &mut self.rho);
         for (what, values) in [("K", &self.k), ("rho", &self.rho)] {
-            if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+            if let Some(index) = first_non_finite(values) {
                 return Err(StepError::NonFinitePriority {
                     what,
                     index,
@@ -452,54 +456,54 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
 
     /// Evaluates task `i` and forms its rows `a_r`, `b_r`.
     fn evaluate_task(&mut self, i: usize, x: &[f64], t: f64) -> Result<(), EvalError> {
-        let rows = self.layout[i].rows.clone();
+        let lay = &self.layout[i];
+        let rows = lay.rows.clone();
         let (n_x, n_u) = (self.n_x, self.n_u);
+        let task = &mut self.tasks[i];
+        let h = &mut self.h[rows.clone()];
+        let dh_dt = &mut self.dh_dt[rows.clone()];
+        let a = &mut self.a[rows.start * n_u..rows.end * n_u];
         let dh_dx = if self.kinematic {
-            &mut self.a[rows.start * n_u..rows.end * n_u]
+            &mut *a
         } else {
             &mut self.dh_dx[rows.start * n_x..rows.end * n_x]
         };
-        let out = TaskRowsMut {
-            h: &mut self.h[rows.clone()],
-            dh_dx,
-            dh_dt: &mut self.dh_dt[rows.clone()],
-        };
-        self.tasks[i].evaluate(&self.system, x, t, out)?;
-        check_finite_eval("h", &self.h[rows.clone()])?;
-        check_finite_eval("dh/dt", &self.dh_dt[rows.clone()])?;
+        task.evaluate(&self.system, x, t, TaskRowsMut { h, dh_dx, dh_dt })?;
+        let (h, dh_dt) = (&self.h[rows.clone()], &self.dh_dt[rows.clone()]);
+        check_finite_eval("h", h)?;
+        check_finite_eval("dh/dt", dh_dt)?;
+        let b = &mut self.b[rows.clone()];
+        let gamma = task.class_k();
         if self.kinematic {
-            check_finite_eval("dh/dx", &self.a[rows.start * n_u..rows.end * n_u])?;
+            check_finite_eval("dh/dx", a)?;
+            for (r, (b, (&h, &dh_dt))) in b.iter_mut().zip(h.iter().zip(dh_dt)).enumerate() {
+                // f = 0: the drift term dh/dx f is 0.0 (added so b matches the general path).
+                *b = row_rhs(rows.start + r, dh_dt, 0.0, gamma.eval(h))?;
+            }
         } else {
-            check_finite_eval("dh/dx", &self.dh_dx[rows.start * n_x..rows.end * n_x])?;
-        }
-        let rho = self.layout[i].soft.map_or(1.0, |s| self.rho[s]);
-        let gamma = self.tasks[i].class_k();
-        for r in rows {
-            let mut drift = 0.0;
-            if !self.kinematic {
-                let dh = &self.dh_dx[r * n_x..(r + 1) * n_x];
-                let a = &mut self.a[r * n_u..(r + 1) * n_u];
+            let dh_dx = &self.dh_dx[rows.start * n_x..rows.end * n_x];
+            check_finite_eval("dh/dx", dh_dx)?;
+            for (r, (dh, a)) in dh_dx
+                .chunks_exact(n_x)
+                .zip(a.chunks_exact_mut(n_u))
+                .enumerate()
+            {
+                // a = dh/dx g, drift = dh/dx f, skipping the zero entries of dh/dx.
+                let mut drift = 0.0;
                 a.fill(0.0);
-                for (k, &d) in dh.iter().enumerate() {
+                for ((&d, &f), g_row) in dh.iter().zip(&self.f).zip(self.g_sys.chunks_exact(n_u)) {
                     if d != 0.0 {
-                        drift += d * self.f[k];
-                        for (aj, &gj) in a.iter_mut().zip(&self.g_sys[k * n_u..(k + 1) * n_u]) {
+                        drift += d * f;
+                        for (aj, &gj) in a.iter_mut().zip(g_row) {
                             *aj += d * gj;
                         }
                     }
                 }
+                b[r] = row_rhs(rows.start + r, dh_dt[r], drift, gamma.eval(h[r]))?;
             }
-            let b = -(self.dh_dt[r] + drift + gamma.eval(self.h[r]));
-            if !b.is_finite() {
-                return Err(EvalError::NonFinite {
-                    what: "row right-hand side b",
-                    index: r,
-                    value: b,
-                });
-            }
-            self.b[r] = b;
-            self.row_rho[r] = rho;
         }
+        let rho = lay.soft.map_or(1.0, |s| self.rho[s]);
+        self.row_rho[rows].fill(rho);
         Ok(())
     }
 
@@ -511,21 +515,27 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             let Placement::Dense { first_qp_row } = lay.placement else {
                 continue;
             };
-            for (j, r) in lay.rows.clone().enumerate() {
-                let qp_row = first_qp_row + j;
-                let rho = self.row_rho[r];
+            let rows = lay.rows.clone();
+            let qp_rows = first_qp_row..first_qp_row + rows.len();
+            let g = &mut self.g[qp_rows.start * n_z..qp_rows.end * n_z];
+            let a = &self.a[rows.start * n_u..rows.end * n_u];
+            let (rho, b) = (&self.row_rho[rows.clone()], &self.b[rows]);
+            for ((((g_row, a_row), &rho), &b), h) in g
+                .chunks_exact_mut(n_z)
+                .zip(a.chunks_exact(n_u))
+                .zip(rho)
+                .zip(b)
+                .zip(&mut self.h_qp[qp_rows])
+            {
                 let scale = if lay.soft.is_some() && inert {
                     rho
                 } else {
                     1.0
                 };
-                for (gz, &a) in self.g[qp_row * n_z..qp_row * n_z + n_u]
-                    .iter_mut()
-                    .zip(&self.a[r * n_u..(r + 1) * n_u])
-                {
+                for (gz, &a) in g_row[..n_u].iter_mut().zip(a_row) {
                     *gz = -scale * a;
                 }
-                self.h_qp[qp_row] = -rho * self.b[r];
+                *h = -rho * b;
             }
         }
         for row in 0..self.n_k {
@@ -593,32 +603,47 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         let inert = self.insertion == InsertionForm::Inert;
         let n_u = self.n_u;
         for lay in &self.layout {
+            let rows = lay.rows.clone();
+            let row_value = &mut self.row_value[rows.clone()];
+            let active = &mut self.active[rows.clone()];
+            let b = &self.b[rows.clone()];
+            if let Placement::Bounds { first_bound } = lay.placement {
+                // Safety rows whose only nonzero coefficient is a_rj (the one the QP sees as a
+                // bound): a . u = a_rj u_j, the QP row reads a_rj u_j >= b.
+                let bounds = &self.bound_rows[first_bound..first_bound + rows.len()];
+                for (((&(r, j), &b), value), active) in
+                    bounds.iter().zip(b).zip(row_value).zip(active)
+                {
+                    let c = self.a[r * n_u + j];
+                    let margin = c * self.u[j] - b;
+                    *value = margin;
+                    *active = margin <= ACTIVE_TOLERANCE * (1.0 + b.abs()) && c != 0.0;
+                }
+                continue;
+            }
             let delta = lay.soft.map_or(0.0, |s| self.delta[s]);
-            for r in lay.rows.clone() {
-                let au: f64 = self.a[r * n_u..(r + 1) * n_u]
-                    .iter()
-                    .zip(&self.u)
-                    .map(|(a, u)| a * u)
-                    .sum();
-                let rho = self.row_rho[r];
-                self.row_value[r] = au - self.b[r];
+            let a = &self.a[rows.start * n_u..rows.end * n_u];
+            let rho = &self.row_rho[rows];
+            for ((((a, &rho), &b), value), active) in a
+                .chunks_exact(n_u)
+                .zip(rho)
+                .zip(b)
+                .zip(row_value)
+                .zip(active)
+            {
+                let au: f64 = a.iter().zip(&self.u).map(|(a, u)| a * u).sum();
+                *value = au - b;
                 let scale = if lay.soft.is_some() && inert {
                     rho
                 } else {
                     1.0
                 };
-                let rhs = if lay.soft.is_some() {
-                    rho * self.b[r]
-                } else {
-                    self.b[r]
-                };
+                let rhs = if lay.soft.is_some() { rho * b } else { b };
                 // Binding, and constraining u: a row that reads `delta >= 0` (degenerate, or Inert
                 // at rho = 0) holding with equality has no effect and is not reported active.
                 let margin = scale * au + delta - rhs;
                 let binding = margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
-                self.active[r] = binding
-                    && scale != 0.0
-                    && self.a[r * n_u..(r + 1) * n_u].iter().any(|&a| a != 0.0);
+                *active = binding && scale != 0.0 && a.iter().any(|&a| a != 0.0);
             }
         }
         StepInfo {
@@ -718,5 +743,21 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     /// The prioritization.
     pub fn prioritization(&self) -> &P {
         &self.prioritization
+    }
+}
+
+/// A row's right-hand side `b = -(dh/dt + dh/dx f + gamma(h))` (row `index` of the controller's
+/// rows), which must be finite.
+#[inline]
+fn row_rhs(index: usize, dh_dt: f64, drift: f64, gamma_h: f64) -> Result<f64, EvalError> {
+    let b = -(dh_dt + drift + gamma_h);
+    if b.is_finite() {
+        Ok(b)
+    } else {
+        Err(EvalError::NonFinite {
+            what: "row right-hand side b",
+            index,
+            value: b,
+        })
     }
 }

@@ -200,13 +200,24 @@ pub enum StepError {
 
 /// Checks that every entry of `values` is finite.
 pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), ConfigError> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(values) {
         Some(index) => Err(ConfigError::NonFinite {
             what,
             index,
             value: values[index],
         }),
         None => Ok(()),
+    }
+}
+
+/// Index of the first NaN or infinite entry of `values`. The common all-finite case is one pass
+/// without early exit (so it vectorises); the index is searched for only when there is one.
+#[inline]
+pub(crate) fn first_non_finite(values: &[f64]) -> Option<usize> {
+    if values.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        None
+    } else {
+        values.iter().position(|v| !v.is_finite())
     }
 }
 
@@ -222,7 +233,7 @@ pub(crate) fn check_positive(what: &'static str, value: f64) -> Result<(), Confi
 
 /// Checks that every entry of `values` is finite, for data computed at step time.
 pub(crate) fn check_finite_eval(what: &'static str, values: &[f64]) -> Result<(), EvalError> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(values) {
         Some(index) => Err(EvalError::NonFinite {
             what,
             index,
