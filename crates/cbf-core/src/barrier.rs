@@ -153,11 +153,12 @@ impl<T: Target> Barrier for Tracking<T> {
         check_finite_eval("tracking target", position)?;
         check_finite_eval("tracking target velocity", velocity)?;
         let (mut sq, mut along) = (0.0, 0.0);
-        for k in 0..sigma.len() {
-            let e = sigma[k] - position[k];
+        let slope = -2.0 * self.gamma_t;
+        for (((&s, &p), &v), d) in sigma.iter().zip(&*position).zip(&*velocity).zip(dh_dsigma) {
+            let e = s - p;
             sq += e * e;
-            along += e * velocity[k];
-            dh_dsigma[k] = -2.0 * self.gamma_t * e;
+            along += e * v;
+            *d = slope * e;
         }
         h[0] = -self.gamma_t * sq;
         dh_dt[0] = 2.0 * self.gamma_t * along;

@@ -242,3 +242,32 @@ pub(crate) fn check_finite_eval(what: &'static str, values: &[f64]) -> Result<()
         None => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::first_non_finite;
+
+    /// The one-pass check agrees with the plain `is_finite` scan for every length up to 11, a NaN,
+    /// +inf, -inf, the largest finite value or -0 at every position, and another at the end.
+    #[test]
+    fn first_non_finite_matches_a_plain_scan() {
+        let specials = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, -0.0];
+        for len in 0..12 {
+            let base: Vec<f64> = std::iter::successors(Some(-1.5), |x| Some(x + 0.37))
+                .take(len)
+                .collect();
+            assert_eq!(first_non_finite(&base), None);
+            for at in 0..len {
+                for &s in &specials {
+                    for &t in &specials {
+                        let mut v = base.clone();
+                        v[at] = s;
+                        v[len - 1] = if at == len - 1 { s } else { t };
+                        let expected = v.iter().position(|x| !x.is_finite());
+                        assert_eq!(first_non_finite(&v), expected, "{v:?}");
+                    }
+                }
+            }
+        }
+    }
+}

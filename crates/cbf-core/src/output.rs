@@ -131,10 +131,12 @@ impl<S: ControlAffine + ?Sized> Output<S> for AffineOutput {
         sigma: &mut [f64],
         jacobian: &mut [f64],
     ) -> Result<(), EvalError> {
-        let n_x = x.len();
-        for (k, s) in sigma.iter_mut().enumerate() {
-            let row = &self.c[k * n_x..(k + 1) * n_x];
-            *s = self.d[k] + row.iter().zip(x).map(|(c, x)| c * x).sum::<f64>();
+        for ((s, &d), row) in sigma
+            .iter_mut()
+            .zip(&self.d)
+            .zip(self.c.chunks_exact(x.len()))
+        {
+            *s = d + row.iter().zip(x).map(|(c, x)| c * x).sum::<f64>();
         }
         jacobian.copy_from_slice(&self.c);
         Ok(())
