@@ -235,7 +235,6 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             active: vec![false; n_rows],
             k,
             rho: vec![1.0; n_soft],
-            row_rho: vec![1.0; n_rows],
             p,
             q: vec![0.0; n_z],
             g,
@@ -337,7 +336,6 @@ pub struct Controller<S, Q, P> {
     active: Vec<bool>,
     k: Vec<f64>,
     rho: Vec<f64>,
-    row_rho: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
     g: Vec<f64>,
@@ -502,8 +500,6 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 b[r] = row_rhs(rows.start + r, dh_dt[r], drift, gamma.eval(h[r]))?;
             }
         }
-        let rho = lay.soft.map_or(1.0, |s| self.rho[s]);
-        self.row_rho[rows].fill(rho);
         Ok(())
     }
 
@@ -519,19 +515,14 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             let qp_rows = first_qp_row..first_qp_row + rows.len();
             let g = &mut self.g[qp_rows.start * n_z..qp_rows.end * n_z];
             let a = &self.a[rows.start * n_u..rows.end * n_u];
-            let (rho, b) = (&self.row_rho[rows.clone()], &self.b[rows]);
-            for ((((g_row, a_row), &rho), &b), h) in g
+            let b = &self.b[rows];
+            let (rho, scale) = row_gains(&self.rho, lay.soft, inert);
+            for (((g_row, a_row), &b), h) in g
                 .chunks_exact_mut(n_z)
                 .zip(a.chunks_exact(n_u))
-                .zip(rho)
                 .zip(b)
                 .zip(&mut self.h_qp[qp_rows])
             {
-                let scale = if lay.soft.is_some() && inert {
-                    rho
-                } else {
-                    1.0
-                };
                 for (gz, &a) in g_row[..n_u].iter_mut().zip(a_row) {
                     *gz = -scale * a;
                 }
@@ -623,21 +614,11 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             }
             let delta = lay.soft.map_or(0.0, |s| self.delta[s]);
             let a = &self.a[rows.start * n_u..rows.end * n_u];
-            let rho = &self.row_rho[rows];
-            for ((((a, &rho), &b), value), active) in a
-                .chunks_exact(n_u)
-                .zip(rho)
-                .zip(b)
-                .zip(row_value)
-                .zip(active)
+            let (rho, scale) = row_gains(&self.rho, lay.soft, inert);
+            for (((a, &b), value), active) in a.chunks_exact(n_u).zip(b).zip(row_value).zip(active)
             {
                 let au: f64 = a.iter().zip(&self.u).map(|(a, u)| a * u).sum();
                 *value = au - b;
-                let scale = if lay.soft.is_some() && inert {
-                    rho
-                } else {
-                    1.0
-                };
                 let rhs = if lay.soft.is_some() { rho * b } else { b };
                 // Binding, and constraining u: a row that reads `delta >= 0` (degenerate, or Inert
                 // at rho = 0) holding with equality has no effect and is not reported active.
@@ -759,5 +740,15 @@ fn row_rhs(index: usize, dh_dt: f64, drift: f64, gamma_h: f64) -> Result<f64, Ev
             index,
             value: b,
         })
+    }
+}
+
+/// The insertion gain `rho` of a task's rows (`rho(t)` of its slack `soft`, 1 for a safety task)
+/// and the factor on their `a . u` (`rho` for soft rows in the Inert form, 1 otherwise).
+#[inline]
+fn row_gains(rho: &[f64], soft: Option<usize>, inert: bool) -> (f64, f64) {
+    match soft {
+        Some(s) => (rho[s], if inert { rho[s] } else { 1.0 }),
+        None => (1.0, 1.0),
     }
 }
