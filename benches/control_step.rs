@@ -2,9 +2,10 @@
 //! kinematics (forward pass, tip and camera Jacobians, image Jacobian) + assembly of the QP
 //! (paper eq. 12/13) + solve, per backend, in one criterion run so the ratio is like for like.
 //!
-//! The states are those of a real closed-loop run (every 30th step of the 30 s scenario, all
-//! three phases: visual task alone, both tasks, swapped), visited in order so that the solver's
-//! warm start sees what it sees in the control loop.
+//! The states are those of a real closed-loop run: all 30,001 steps of the 30 s scenario at 1 kHz
+//! (the three phases: visual task alone, both tasks, swapped), visited in order at their own
+//! times, so that the solver's warm start sees what it sees in the control loop (consecutive
+//! states 1 ms apart; the wrap from t = 30 s back to 0 happens once per 30,001 iterations).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use sim::build::build;
@@ -17,9 +18,7 @@ fn control_step(c: &mut Criterion) {
         .load()
         .expect("the embedded scenario loads");
     let run = run_scenario(&scenario, &RunOptions::default(), &mut NoObserver).expect("it runs");
-    let stride = 30;
     let states: Vec<(f64, Vec<f64>)> = (0..run.trace.len())
-        .step_by(stride)
         .map(|k| (k as f64 * scenario.dt, run.trace.q(k).to_vec()))
         .collect();
 

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{assert_kkt, controller_problem, same_x, Problem};
+use common::{assert_kkt, controller_problem, controller_problem_moved, same_x, Problem};
 use qp_backends::{
     ActiveSetSettings, ActiveSetSolver, BoundState, QpSolution, QpSolver, QpStatus, WarmStart,
 };
@@ -62,6 +62,28 @@ fn unchanged_active_set_needs_no_dual_iteration() {
     assert!(again.iterations <= first.iterations);
 }
 
+/// A moving robot: the task rows' entries change a little along with the right-hand sides. The
+/// warm start must still take the remembered working set with no dual iteration (its factor is
+/// recomputed for the new normals: a stale factor would fail the check and cost iterations) and
+/// agree with a cold solve.
+#[test]
+fn changed_rows_with_the_same_active_set_need_no_dual_iteration() {
+    let dims = controller_problem(0.0).dims();
+    let mut solver = ActiveSetSolver::new(dims, ActiveSetSettings::default()).unwrap();
+    let mut sol = QpSolution::new(dims);
+    solver
+        .solve(&controller_problem(0.0).as_ref(), &mut sol)
+        .unwrap();
+    for k in 1..50 {
+        let prob = controller_problem_moved(1e-3 * k as f64, 1e-4 * k as f64);
+        let info = solver.solve(&prob.as_ref(), &mut sol).unwrap();
+        let (_, cold_sol) = prob.solve_with::<ActiveSetSolver>(cold());
+        assert_eq!(info.status, QpStatus::Optimal, "step {k}");
+        assert_eq!(info.iterations, 0, "step {k}");
+        assert!(same_x(&sol.x, &cold_sol.x, 1e-9), "step {k}");
+    }
+}
+
 #[test]
 fn a_wrong_guess_still_gives_the_optimum() {
     let prob = controller_problem(0.0);
@@ -101,7 +123,8 @@ fn iteration_cap_is_a_status_with_a_finite_x() {
 /// reused) must follow every kind of change a caller can make between two solves. A random walk
 /// over one problem (an equality, bounds, an all-zero row, dense and single-variable rows) changes
 /// one thing per solve: a right-hand side, a row's entries, a bound, a row switched off (`h = inf`)
-/// or on, a bound removed or restored, the all-zero row's sign, `P`. After every change the warm
+/// or on, a bound removed or restored, the all-zero row's sign, a row turned all-zero or back,
+/// `P`. After every change the warm
 /// solver must give the status and `x` of a fresh cold solve (1e-9).
 #[test]
 fn cached_structure_follows_every_kind_of_change() {
@@ -118,9 +141,9 @@ fn cached_structure_follows_every_kind_of_change() {
     let mut sol = QpSolution::new(dims);
     let mut prob = base.clone();
     let mut rng = SplitMix64::new(0x5eed_cace);
-    let mut kinds_seen = [0_u32; 8];
+    let mut kinds_seen = [0_u32; 9];
     for step in 0..600 {
-        let kind = (rng.next_u64() % 8) as usize;
+        let kind = (rng.next_u64() % 9) as usize;
         kinds_seen[kind] += 1;
         let pick = |rng: &mut SplitMix64, len: usize| (rng.next_u64() % len as u64) as usize;
         let wiggle = |rng: &mut SplitMix64| (rng.next_u64() % 2001) as f64 / 1000.0 - 1.0;
@@ -161,6 +184,14 @@ fn cached_structure_follows_every_kind_of_change() {
                 };
             }
             6 => prob.h[3] = if prob.h[3] >= 0.0 { -1.0 } else { 1.0 },
+            7 => {
+                let row = &mut prob.g[n..2 * n];
+                if row.iter().any(|&v| v != 0.0) {
+                    row.fill(0.0);
+                } else {
+                    row.copy_from_slice(&base.g[n..2 * n]);
+                }
+            }
             _ => {
                 let i = pick(&mut rng, 3);
                 prob.p[i * n + i] = 2.0 + wiggle(&mut rng);

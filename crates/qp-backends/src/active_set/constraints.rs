@@ -132,16 +132,21 @@ impl Constraints {
         }
         let m_eq = qp.a.nrows();
         for i in 0..qp.g.nrows() {
-            self.sync_row(m_eq + i, qp.g.row(i), -1.0, ("G", i))?;
+            let id = self.ineq_id[i];
+            self.sync_row(m_eq + i, qp.g.row(i), -1.0, ("G", i), id)?;
         }
         for i in 0..m_eq {
-            self.sync_row(i, qp.a.row(i), 1.0, ("A", i))?;
+            let id = self.eq_id[i];
+            self.sync_row(i, qp.a.row(i), 1.0, ("A", i), id)?;
         }
         Ok(())
     }
 
     /// [`Constraints::sync_rows`] for row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`),
-    /// which is row `at.1` of matrix `at.0` in the problem.
+    /// which is row `at.1` of matrix `at.0` in the problem and constraint `id` of the list. A
+    /// changed row keeps its place in a valid list (its normal and scale are rewritten there, the
+    /// epoch changes) unless it became all-zero; [`Constraints::build`] rewrites the right-hand
+    /// sides.
     #[inline]
     fn sync_row(
         &mut self,
@@ -149,6 +154,7 @@ impl Constraints {
         row: &[f64],
         sign: f64,
         at: (&'static str, usize),
+        id: Option<usize>,
     ) -> Result<(), QpError> {
         let n = self.n;
         let raw = &mut self.raw[r * n..(r + 1) * n];
@@ -156,22 +162,31 @@ impl Constraints {
             return Ok(());
         }
         check_finite_row(at.0, at.1, row)?;
-        self.list_valid = false;
         raw.copy_from_slice(row);
-        self.norms[r] = Some(normalise_into(
-            row,
-            sign,
-            &mut self.rows[r * n..(r + 1) * n],
-        ));
+        let norm = normalise_into(row, sign, &mut self.rows[r * n..(r + 1) * n]);
+        self.norms[r] = Some(norm);
+        match (id, shape_of(norm, r * n, sign)) {
+            (_, _) if !self.list_valid => {}
+            (Some(id), Some((shape, scale))) => {
+                let c = &mut self.list[id];
+                (c.shape, c.scale) = (shape, scale);
+                self.epoch = self.epoch.wrapping_add(1);
+            }
+            // In the list but now all-zero: the list must be rebuilt.
+            (Some(_), None) => self.list_valid = false,
+            // Not in the list: `build` sees whether it must enter.
+            (None, _) => {}
+        }
         Ok(())
     }
 
     /// Fills the list from `qp` (validated, its rows passed to [`Constraints::sync_rows`]). `tol`
     /// is the slack allowed to an all-zero row.
     ///
-    /// While no row changed and the same rows are in the list as in the last complete build (the
-    /// same rows of `h` and the same bounds infinite), the list keeps its ids and normals
-    /// ([`Constraints::epoch`] stays) and only the right-hand sides are rewritten.
+    /// While the same rows are in the list as in the last complete build (the same rows of `h`
+    /// and the same bounds infinite, the same rows all-zero), the list keeps its ids (changed
+    /// rows were rewritten in place by [`Constraints::sync_rows`]) and only the right-hand sides
+    /// are rewritten.
     pub(super) fn build(&mut self, qp: &QpRef<'_>, tol: f64) -> Built {
         if self.list_valid {
             if let Some(built) = self.refresh_rhs(qp, tol) {
@@ -268,21 +283,7 @@ impl Constraints {
     /// The constraint of row `r` of `[A; G]` (normalised by [`Constraints::sync_rows`]) with rhs
     /// `sign * rhs * scale`; `None` for an all-zero row.
     fn constraint(&self, r: usize, rhs: f64, sign: f64, origin: Origin) -> Option<Constraint> {
-        let (shape, scale) = match self.norms[r]? {
-            RowNorm::Zero => return None,
-            RowNorm::Unit {
-                index,
-                sign: s,
-                scale,
-            } => (
-                Shape::Unit {
-                    index,
-                    sign: sign * s,
-                },
-                scale,
-            ),
-            RowNorm::Dense { scale } => (Shape::Dense { offset: r * self.n }, scale),
-        };
+        let (shape, scale) = shape_of(self.norms[r]?, r * self.n, sign)?;
         Some(Constraint {
             origin,
             shape,
@@ -356,6 +357,26 @@ impl Constraints {
         } else {
             self.lower_id[i]
         }
+    }
+}
+
+/// The list shape and scale of a row normalised as `norm`, stored at `offset` in the normalised
+/// rows, with the row's sign (`+1` for `A`, `-1` for `G`); `None` for an all-zero row.
+fn shape_of(norm: RowNorm, offset: usize, sign: f64) -> Option<(Shape, f64)> {
+    match norm {
+        RowNorm::Zero => None,
+        RowNorm::Unit {
+            index,
+            sign: s,
+            scale,
+        } => Some((
+            Shape::Unit {
+                index,
+                sign: sign * s,
+            },
+            scale,
+        )),
+        RowNorm::Dense { scale } => Some((Shape::Dense { offset }, scale)),
     }
 }
 

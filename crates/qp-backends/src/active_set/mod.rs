@@ -109,11 +109,20 @@ impl ActiveSetSettings {
 ///
 /// # Repeated solves
 ///
-/// Every solve validates its input, but work on data that did not change is not repeated: a `P`
-/// bit-identical to the last validated one skips its finiteness, symmetry and definiteness checks
-/// and its factorisation; rows of `A` and `G` bit-identical to the rows normalised before keep
-/// their normalisation (and, when all of them are, skip their finiteness check), only their
-/// right-hand sides are rescaled. Changed data is always checked in full.
+/// Every solve validates its input, but work on data that did not change is not repeated:
+///
+/// * a `P` bit-identical to the last validated one skips its finiteness, symmetry and
+///   definiteness checks and its factorisation;
+/// * a row of `A` or `G` bit-identical to the one normalised before keeps its normalisation (and
+///   its finiteness check); only changed rows are checked and normalised again;
+/// * while no row changed and the same rows and bounds are infinite as before, the constraint list
+///   keeps its ids and only its right-hand sides are rewritten;
+/// * the warm-start check keeps its Gram factor while the guessed rows, their normals and `P` are
+///   unchanged, and then only solves for the new right-hand sides.
+///
+/// Changed data is always checked in full. A test walks through every kind of change (a
+/// right-hand side, a row's entries, a bound, a row or bound switched off or on, `P`) and compares
+/// each warm solve with a fresh cold one.
 ///
 /// # Statuses and `x`
 ///
