@@ -4,15 +4,16 @@
 //! stays repeatable on a loaded machine:
 //!
 //! ```text
-//! CARGO_TARGET_DIR=/work/target-cbf-core cargo build --release -p cbf-core --all-features --example profile_step
-//! valgrind --tool=callgrind --callgrind-out-file=/tmp/cbf.20000 /work/target-cbf-core/release/examples/profile_step 20000
-//! valgrind --tool=callgrind --callgrind-out-file=/tmp/cbf.10000 /work/target-cbf-core/release/examples/profile_step 10000
-//! callgrind_annotate --inclusive=yes /tmp/cbf.20000 | grep -E 'Controller.*::(step|solve)|PROGRAM'
+//! cargo build --release -p cbf-core --all-features --example profile_step
+//! valgrind --tool=callgrind --callgrind-out-file=/tmp/cbf.20000 target/release/examples/profile_step 20000
+//! valgrind --tool=callgrind --callgrind-out-file=/tmp/cbf.10000 target/release/examples/profile_step 10000
+//! callgrind_annotate --inclusive=yes /tmp/cbf.20000 | grep -E 'src/controller.rs:.*Controller<S,Q,P>::step$|active_set/mod.rs:<.*ActiveSetSolver as .*::solve$'
 //! ```
 //!
 //! The argument is the number of steps (default 10000). Dividing the difference of two runs'
 //! totals by the difference of their step counts gives instructions per step without the set-up;
-//! the inclusive count of the backend's `solve` splits off the solver's share.
+//! the inclusive count of the backend's `solve` splits off the solver's share (the crate README
+//! lists the figures).
 
 // A command-line tool: it reports on stdout and stderr.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
