@@ -44,6 +44,9 @@ pub(super) struct Constraint {
     pub(super) rhs: f64,
     /// `1/|row|`: an internal multiplier times this is the multiplier of the original row.
     pub(super) scale: f64,
+    /// The list's epoch when this normal was last written: equal stamps of one id mean the same
+    /// normal.
+    stamp: u64,
 }
 
 /// Result of [`Constraints::build`].
@@ -85,8 +88,7 @@ pub(super) struct Constraints {
     /// Whether `list` was completely built from the current `norms` (a later build with known
     /// rows and the same pattern of infinite right-hand sides then only refreshes `rhs`).
     list_valid: bool,
-    /// Changed whenever the list is rebuilt or a normal in it changes: equal epochs mean the same
-    /// constraint ids with the same normals (only right-hand sides may differ).
+    /// Advanced whenever the list is rebuilt or a normal in it changes; the source of the stamps.
     epoch: u64,
     n_eq: usize,
     /// Constraint id of each `A` row, if it is in the list.
@@ -168,9 +170,9 @@ impl Constraints {
         match (id, shape_of(norm, r * n, sign)) {
             (_, _) if !self.list_valid => {}
             (Some(id), Some((shape, scale))) => {
-                let c = &mut self.list[id];
-                (c.shape, c.scale) = (shape, scale);
                 self.epoch = self.epoch.wrapping_add(1);
+                let c = &mut self.list[id];
+                (c.shape, c.scale, c.stamp) = (shape, scale, self.epoch);
             }
             // In the list but now all-zero: the list must be rebuilt.
             (Some(_), None) => self.list_valid = false,
@@ -243,9 +245,10 @@ impl Constraints {
         Built::Ready
     }
 
-    /// The list's epoch: equal epochs mean the same constraint ids with the same normals.
-    pub(super) fn epoch(&self) -> u64 {
-        self.epoch
+    /// The stamp of constraint `id`: it changes whenever the list is rebuilt or that constraint's
+    /// normal is rewritten, so an equal stamp means the same constraint with the same normal.
+    pub(super) fn stamp(&self, id: usize) -> u64 {
+        self.list[id].stamp
     }
 
     /// Rewrites the right-hand sides of the valid list in place; `None` when the pattern of
@@ -289,6 +292,7 @@ impl Constraints {
             shape,
             rhs: sign * rhs * scale,
             scale,
+            stamp: self.epoch,
         })
     }
 
@@ -298,6 +302,7 @@ impl Constraints {
             shape: Shape::Unit { index, sign },
             rhs,
             scale: 1.0,
+            stamp: self.epoch,
         });
     }
 

@@ -13,10 +13,14 @@
 //! rotations. Otherwise nothing is kept and the dual method runs from scratch (preferring the
 //! rows of `W` when it picks the next violated row), so a wrong guess costs time, never accuracy.
 //!
-//! `V` and the Cholesky factor of `V'V` depend only on the normals and on `P`; they are kept and
-//! reused while the guessed rows, the constraint list's epoch and the Hessian's epoch stay the
-//! same (a control loop whose rows and active set do not change then pays `O(k^2 + k n)` for the
-//! right-hand sides only).
+//! `V`, `X = J0 V` and the Cholesky factor `C` of `V'V` depend only on the normals and on `P`, and
+//! row `i` of `C` only on the first `i + 1` columns of `V`. They are kept between solves: the
+//! leading rows whose constraint ids and normals (the constraints' stamps) are unchanged, under an
+//! unchanged `P`, are reused, and only the rest is computed. The caller orders the guessed rows by
+//! stamp (least recently changed first), so that in a control loop the rows that do not move
+//! (bounds, priority rows) form the reused prefix and only the task rows, whose Jacobians move
+//! every step, are factored again; a loop whose rows do not change at all pays `O(k^2 + k n)` for
+//! the right-hand sides only.
 
 use super::constraints::Constraints;
 use super::hessian::Hessian;
@@ -35,10 +39,11 @@ pub(super) struct GuessCheck {
     x_dir: Vec<f64>,
     /// Cholesky factor `C` of `V'V = C C'`, row-major lower triangle (row stride `n`).
     gram: Vec<f64>,
-    /// What `v`, `x_dir` and `gram` currently hold: the rows `factor_ids` of the constraint list
-    /// at `factor_key` (list epoch, Hessian epoch); `None` when they hold nothing usable.
-    factor_key: Option<(u64, u64)>,
+    /// The rows (ids and stamps) whose columns of `v`, `x_dir` and rows of `gram` are valid, in
+    /// order, for the Hessian of epoch `factor_hessian`.
     factor_ids: Vec<usize>,
+    factor_stamps: Vec<u64>,
+    factor_hessian: Option<u64>,
 }
 
 /// What [`GuessCheck::try_solve`] needs besides the scratch.
@@ -62,8 +67,9 @@ impl GuessCheck {
             v: vec![0.0; n * n],
             x_dir: vec![0.0; n * n],
             gram: vec![0.0; n * n],
-            factor_key: None,
             factor_ids: Vec::with_capacity(n),
+            factor_stamps: Vec::with_capacity(n),
+            factor_hessian: None,
         }
     }
 
@@ -87,15 +93,8 @@ impl GuessCheck {
         if k > n {
             return false;
         }
-        let key = (cons.epoch(), hessian.epoch());
-        if self.factor_key != Some(key) || self.factor_ids != ids {
-            self.factor_key = None;
-            if !self.factor(hessian, cons, ids) {
-                return false;
-            }
-            self.factor_key = Some(key);
-            self.factor_ids.clear();
-            self.factor_ids.extend_from_slice(ids);
+        if !self.factor(hessian, cons, ids) {
+            return false;
         }
         // lambda = (C C')^{-1} (b - N' x0): forward substitution ...
         lambda.clear();
@@ -132,19 +131,37 @@ impl GuessCheck {
         cons.all_hold(x, tol.primal, in_guess)
     }
 
-    /// Computes `V = J0' N`, `X = J0 V` and the Cholesky factor of `V'V` for the rows `ids` (at
-    /// most `n`); `false` when a pivot shows the rows (nearly) dependent.
+    /// Brings `V`, `X = J0 V` and the Cholesky factor of `V'V` up to date for the rows `ids` (at
+    /// most `n`), computing only what follows the longest still-valid prefix; `false` when a pivot
+    /// shows the rows (nearly) dependent.
     fn factor(&mut self, hessian: &Hessian, cons: &Constraints, ids: &[usize]) -> bool {
         let (n, k) = (self.n, ids.len());
-        for (j, &id) in ids.iter().enumerate() {
+        if self.factor_hessian != Some(hessian.epoch()) {
+            self.factor_ids.clear();
+            self.factor_stamps.clear();
+            self.factor_hessian = Some(hessian.epoch());
+        }
+        let valid = self
+            .factor_ids
+            .iter()
+            .zip(&self.factor_stamps)
+            .zip(ids)
+            .take_while(|((&fid, &stamp), &id)| fid == id && stamp == cons.stamp(id))
+            .count();
+        if valid == k {
+            return true;
+        }
+        self.factor_ids.truncate(valid);
+        self.factor_stamps.truncate(valid);
+        for (j, &id) in ids.iter().enumerate().skip(valid) {
             let v = &mut self.v[j * n..(j + 1) * n];
             hessian.j0t_times(cons.normal(id), v);
             let x_dir = &mut self.x_dir[j * n..(j + 1) * n];
             x_dir.fill(0.0);
             hessian.add_j0_times(v, x_dir);
         }
-        // Cholesky of the Gram matrix V'V, row-major lower triangle in `gram`.
-        for i in 0..k {
+        // Rows `valid..k` of the Cholesky factor of the Gram matrix V'V (row-major lower triangle).
+        for (i, &id) in ids.iter().enumerate().skip(valid) {
             for j in 0..=i {
                 let mut s = dot(&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
                 let diag = s;
@@ -160,6 +177,8 @@ impl GuessCheck {
                     self.gram[i * n + j] = s / self.gram[j * n + j];
                 }
             }
+            self.factor_ids.push(id);
+            self.factor_stamps.push(cons.stamp(id));
         }
         true
     }

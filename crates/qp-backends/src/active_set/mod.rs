@@ -215,6 +215,10 @@ impl ActiveSetSolver {
             };
             self.guess_ids.extend(id);
         }
+        // Least recently changed normals first (equalities stay in front): the factor of the
+        // leading rows that did not change since the last solve is reused (module `guess`).
+        let cons = &self.cons;
+        sort_by_key_small(&mut self.guess_ids[cons.n_eq()..], |id| cons.stamp(id));
         self.preferred.fill(false);
         for &id in &self.guess_ids {
             self.preferred[id] = true;
@@ -397,6 +401,20 @@ impl ActiveSetSolver {
                 }
             }
         }
+    }
+}
+
+/// Stable insertion sort by `key`: for the few rows of a working set it beats the general sort's
+/// set-up, and it allocates nothing.
+fn sort_by_key_small(ids: &mut [usize], key: impl Fn(usize) -> u64) {
+    for i in 1..ids.len() {
+        let (id, k) = (ids[i], key(ids[i]));
+        let mut j = i;
+        while j > 0 && key(ids[j - 1]) > k {
+            ids[j] = ids[j - 1];
+            j -= 1;
+        }
+        ids[j] = id;
     }
 }
 
