@@ -212,6 +212,18 @@ pub(crate) fn check_finite_row(
 }
 
 fn check_bounds(lb: Option<&[f64]>, ub: Option<&[f64]>, n: usize) -> Result<(), QpError> {
+    // Both present and right (the common case): one branch-free pass; `l < inf`, `u > -inf` and
+    // `l <= u` are all false for NaN. Otherwise the checks below name the fault.
+    if let (Some(lb), Some(ub)) = (lb, ub) {
+        if lb.len() == n && ub.len() == n {
+            let fine = lb.iter().zip(ub).fold(true, |ok, (&l, &u)| {
+                ok & (l < f64::INFINITY) & (u > f64::NEG_INFINITY) & (l <= u)
+            });
+            if fine {
+                return Ok(());
+            }
+        }
+    }
     if let Some(lb) = lb {
         check_len("lb", lb.len(), n)?;
         if !all_below(lb, f64::INFINITY) {

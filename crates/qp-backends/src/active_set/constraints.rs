@@ -163,9 +163,11 @@ impl Constraints {
         if self.norms[r].is_some() && bits_equal(raw, row) {
             return Ok(());
         }
-        check_finite_row(at.0, at.1, row)?;
+        let Some(norm) = normalise_into(row, sign, &mut self.rows[r * n..(r + 1) * n]) else {
+            // A NaN or infinite entry (normalise_into found a non-finite sum of squares).
+            return check_finite_row(at.0, at.1, row);
+        };
         raw.copy_from_slice(row);
-        let norm = normalise_into(row, sign, &mut self.rows[r * n..(r + 1) * n]);
         self.norms[r] = Some(norm);
         match (id, shape_of(norm, r * n, sign)) {
             (_, _) if !self.list_valid => {}
@@ -409,8 +411,9 @@ fn refresh_bounds(
 }
 
 /// Normalises `sign * row` into `dst` when it has several non-zero entries; entries below
-/// `f64::MIN_POSITIVE` (subnormal) count as zero: they carry no usable direction.
-fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
+/// `f64::MIN_POSITIVE` (subnormal) count as zero: they carry no usable direction. `None` when an
+/// entry is NaN or infinite (`dst` is then left unspecified).
+fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> Option<RowNorm> {
     // One branch-free pass: count and last index of the usable (normal, non-subnormal) entries,
     // and the sum of squares (a subnormal's square is 0).
     let (mut nonzeros, mut last, mut sum_sq) = (0_usize, 0_usize, 0.0_f64);
@@ -420,14 +423,18 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
         last = if usable { j } else { last };
         sum_sq += v * v;
     }
+    // A NaN or infinite entry makes the sum NaN or infinite (so may an overflow of finite ones).
+    if !sum_sq.is_finite() && !row.iter().all(|v| v.is_finite()) {
+        return None;
+    }
     match nonzeros {
-        0 => return RowNorm::Zero,
+        0 => return Some(RowNorm::Zero),
         1 => {
-            return RowNorm::Unit {
+            return Some(RowNorm::Unit {
                 index: last,
                 sign: row[last].signum(),
                 scale: 1.0 / row[last].abs(),
-            }
+            })
         }
         _ => {}
     }
@@ -455,5 +462,5 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> RowNorm {
             0.0
         };
     }
-    RowNorm::Dense { scale }
+    Some(RowNorm::Dense { scale })
 }
