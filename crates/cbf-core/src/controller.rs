@@ -27,6 +27,7 @@ pub struct ControllerBuilder<S> {
     slack_weight: f64,
     input_weights: Option<Vec<f64>>,
     check_time: f64,
+    time_solves: bool,
 }
 
 impl<S: ControlAffine> ControllerBuilder<S> {
@@ -39,6 +40,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             slack_weight: 1.0,
             input_weights: None,
             check_time: 0.0,
+            time_solves: false,
         }
     }
 
@@ -71,6 +73,14 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     /// The time at which `K(t)` is checked for well-formedness when building (default 0 s).
     pub fn check_k_at(mut self, t: f64) -> Self {
         self.check_time = t;
+        self
+    }
+
+    /// Whether [`Controller::step`] measures the wall time of its QP solve into
+    /// [`StepInfo::solve_time`] (default `false`: the two clock reads cost about 0.1 us per step,
+    /// measured here, a sixth of a warm solve; left off, `solve_time` is zero).
+    pub fn time_solves(mut self, on: bool) -> Self {
+        self.time_solves = on;
         self
     }
 
@@ -210,6 +220,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
         Ok(Controller {
+            time_solves: self.time_solves,
             system: self.system,
             solver,
             prioritization,
@@ -310,6 +321,8 @@ struct WarmHooks<Q> {
 /// reason. The command is never NaN. `Err` is reserved for bad input (wrong-size or non-finite
 /// state or time, a task that cannot be evaluated, non-finite `K` / `rho`).
 pub struct Controller<S, Q, P> {
+    /// Whether `step` measures the solve's wall time.
+    time_solves: bool,
     system: S,
     solver: Q,
     prioritization: P,
@@ -383,13 +396,32 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     source,
                 })?;
         }
+        // The tasks' values checked finite in three passes over all rows; only when one fails are
+        // they checked task by task, so that the error names the first bad task and field.
+        let dh_dx = if self.kinematic { &self.a } else { &self.dh_dx };
+        let all_finite = first_non_finite(&self.h).is_none()
+            && first_non_finite(&self.dh_dt).is_none()
+            && first_non_finite(dh_dx).is_none();
+        for i in 0..self.tasks.len() {
+            let checked = if all_finite {
+                Ok(())
+            } else {
+                self.check_task_values(i)
+            };
+            checked
+                .and_then(|()| self.form_rows(i))
+                .map_err(|source| StepError::Task {
+                    task: self.names[i].clone(),
+                    source,
+                })?;
+        }
         if let Err(reason) = self.fill_qp() {
             self.fallback(x);
             return Ok(self.finish(StepOutcome::Fallback(reason), 0, Duration::ZERO));
         }
-        let started = Instant::now();
+        let started = self.time_solves.then(Instant::now);
         let result = self.solve();
-        let solve_time = started.elapsed();
+        let solve_time = started.map_or(Duration::ZERO, |s| s.elapsed());
         let (outcome, iterations) = match result {
             Ok(info)
                 if info.status == QpStatus::Optimal
@@ -452,35 +484,49 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         Ok(())
     }
 
-    /// Evaluates task `i` and forms its rows `a_r`, `b_r`.
+    /// Evaluates task `i`: its `h`, `dh/dt` and `dh/dx` (written straight into `a` when the
+    /// system is kinematic).
     fn evaluate_task(&mut self, i: usize, x: &[f64], t: f64) -> Result<(), EvalError> {
-        let lay = &self.layout[i];
-        let rows = lay.rows.clone();
+        let rows = self.layout[i].rows.clone();
         let (n_x, n_u) = (self.n_x, self.n_u);
-        let task = &mut self.tasks[i];
         let h = &mut self.h[rows.clone()];
         let dh_dt = &mut self.dh_dt[rows.clone()];
-        let a = &mut self.a[rows.start * n_u..rows.end * n_u];
         let dh_dx = if self.kinematic {
-            &mut *a
+            &mut self.a[rows.start * n_u..rows.end * n_u]
         } else {
             &mut self.dh_dx[rows.start * n_x..rows.end * n_x]
         };
-        task.evaluate(&self.system, x, t, TaskRowsMut { h, dh_dx, dh_dt })?;
-        let (h, dh_dt) = (&self.h[rows.clone()], &self.dh_dt[rows.clone()]);
-        check_finite_eval("h", h)?;
-        check_finite_eval("dh/dt", dh_dt)?;
-        let b = &mut self.b[rows.clone()];
-        let gamma = task.class_k();
+        self.tasks[i].evaluate(&self.system, x, t, TaskRowsMut { h, dh_dx, dh_dt })
+    }
+
+    /// The finiteness checks of task `i`'s values, field by field.
+    fn check_task_values(&self, i: usize) -> Result<(), EvalError> {
+        let rows = self.layout[i].rows.clone();
+        let (n_x, n_u) = (self.n_x, self.n_u);
+        check_finite_eval("h", &self.h[rows.clone()])?;
+        check_finite_eval("dh/dt", &self.dh_dt[rows.clone()])?;
         if self.kinematic {
-            check_finite_eval("dh/dx", a)?;
+            check_finite_eval("dh/dx", &self.a[rows.start * n_u..rows.end * n_u])
+        } else {
+            check_finite_eval("dh/dx", &self.dh_dx[rows.start * n_x..rows.end * n_x])
+        }
+    }
+
+    /// Forms task `i`'s rows `a_r`, `b_r` from its checked values.
+    fn form_rows(&mut self, i: usize) -> Result<(), EvalError> {
+        let rows = self.layout[i].rows.clone();
+        let (n_x, n_u) = (self.n_x, self.n_u);
+        let (h, dh_dt) = (&self.h[rows.clone()], &self.dh_dt[rows.clone()]);
+        let a = &mut self.a[rows.start * n_u..rows.end * n_u];
+        let b = &mut self.b[rows.clone()];
+        let gamma = self.tasks[i].class_k();
+        if self.kinematic {
             for (r, (b, (&h, &dh_dt))) in b.iter_mut().zip(h.iter().zip(dh_dt)).enumerate() {
                 // f = 0: the drift term dh/dx f is 0.0 (added so b matches the general path).
                 *b = row_rhs(rows.start + r, dh_dt, 0.0, gamma.eval(h))?;
             }
         } else {
             let dh_dx = &self.dh_dx[rows.start * n_x..rows.end * n_x];
-            check_finite_eval("dh/dx", dh_dx)?;
             for (r, (dh, a)) in dh_dx
                 .chunks_exact(n_x)
                 .zip(a.chunks_exact_mut(n_u))

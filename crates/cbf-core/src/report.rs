@@ -40,7 +40,10 @@ pub struct StepInfo {
     pub outcome: StepOutcome,
     /// Iterations the backend reported.
     pub iterations: u32,
-    /// Wall-clock time of the QP solve alone.
+    /// Wall-clock time of the QP solve alone when the controller was built with
+    /// [`ControllerBuilder::time_solves`]`(true)`, else zero.
+    ///
+    /// [`ControllerBuilder::time_solves`]: crate::ControllerBuilder::time_solves
     pub solve_time: Duration,
 }
 

@@ -359,3 +359,71 @@ fn degenerate_row_on_target_gives_no_nan_and_no_slack() {
         assert!(ctl.u()[1].abs() < 1e-12);
     }
 }
+
+/// A safety task that writes `h = 1`, `dh/dx = e_0`, `dh/dt = 0`, except that from `t > 1` it
+/// writes NaN into `field` ("h", "dh/dt" or "dh/dx") of its row 0.
+struct Poisoned {
+    field: &'static str,
+    gamma: ClassK,
+}
+
+impl cbf_core::Task<VelocityResolved> for Poisoned {
+    fn n_rows(&self) -> usize {
+        1
+    }
+    fn criticality(&self) -> cbf_core::Criticality {
+        cbf_core::Criticality::Safety
+    }
+    fn class_k(&self) -> &ClassK {
+        &self.gamma
+    }
+    fn setup(&mut self, _: &VelocityResolved) -> Result<()> {
+        Ok(())
+    }
+    fn evaluate(
+        &mut self,
+        _: &VelocityResolved,
+        _: &[f64],
+        t: f64,
+        rows: cbf_core::TaskRowsMut<'_>,
+    ) -> std::result::Result<(), EvalError> {
+        rows.h[0] = 1.0;
+        rows.dh_dt[0] = 0.0;
+        rows.dh_dx.fill(0.0);
+        rows.dh_dx[0] = 1.0;
+        if t > 1.0 {
+            match self.field {
+                "h" => rows.h[0] = f64::NAN,
+                "dh/dt" => rows.dh_dt[0] = f64::NAN,
+                _ => rows.dh_dx[1] = f64::INFINITY,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A task whose values turn non-finite is named with the field and index, and when two tasks do,
+/// the first one in the controller's order is the one named.
+#[test]
+fn non_finite_task_values_name_the_first_bad_task_and_field() {
+    for (field, index) in [("h", 0), ("dh/dt", 0), ("dh/dx", 1)] {
+        let poisoned = |field| Poisoned {
+            field,
+            gamma: ClassK::default(),
+        };
+        let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+            .task("reach", track(&[0], &[1.0], 1.0, 1.0))
+            .task("first", poisoned(field))
+            .task("second", poisoned("h"))
+            .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+            .unwrap();
+        assert!(ctl.step(&[0.5, 0.0], 0.5).unwrap().is_solved());
+        let err = ctl.step(&[0.5, 0.0], 2.0).unwrap_err();
+        assert!(
+            matches!(err, StepError::Task { ref task, source: EvalError::NonFinite { what, index: i, .. } }
+                if task == "first" && what == field && i == index),
+            "{field}: {err:?}"
+        );
+        assert!(ctl.u().iter().all(|v| v.is_finite()));
+    }
+}

@@ -96,7 +96,9 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
         .forward(&scenario.q0, &mut cache)
         .map_err(|e| scenario.error("robot.q0", Problem::Kinematics(e)))?;
     let system = RobotSystem::new(chain.clone());
-    let mut builder = ControllerBuilder::new(system).slack_weight(scenario.l);
+    let mut builder = ControllerBuilder::new(system)
+        .slack_weight(scenario.l)
+        .time_solves(options.timing);
     for (i, task) in scenario.tasks.iter().enumerate() {
         let field = |f: &str| format!("tasks[{i}].{f}");
         let bad = |f: &str, e| scenario.error(field(f), Problem::Controller(e));
