@@ -18,9 +18,13 @@ fn control_step(c: &mut Criterion) {
         .load()
         .expect("the embedded scenario loads");
     let run = run_scenario(&scenario, &RunOptions::default(), &mut NoObserver).expect("it runs");
-    let states: Vec<(f64, Vec<f64>)> = (0..run.trace.len())
-        .map(|k| (k as f64 * scenario.dt, run.trace.q(k).to_vec()))
+    // One contiguous buffer (7 joint angles per step): the bench streams it, as a loop reads the
+    // robot's state, without a separate heap block per state.
+    let dof = run.trace.q(0).len();
+    let states: Vec<f64> = (0..run.trace.len())
+        .flat_map(|k| run.trace.q(k).iter().copied())
         .collect();
+    let n_states = run.trace.len();
 
     let mut group = c.benchmark_group("control_step");
     for backend in qp_backends::available_backends() {
@@ -32,9 +36,9 @@ fn control_step(c: &mut Criterion) {
         let mut k = 0;
         group.bench_function(*backend, |b| {
             b.iter(|| {
-                k = (k + 1) % states.len();
-                let (t, q) = &states[k];
-                black_box(controller.step(q, *t).expect("a valid state"))
+                k = (k + 1) % n_states;
+                let (t, q) = (k as f64 * scenario.dt, &states[k * dof..(k + 1) * dof]);
+                black_box(controller.step(q, t).expect("a valid state"))
             })
         });
     }
