@@ -68,27 +68,42 @@
 //!
 //! # Measured speed
 //!
-//! The machine is shared by several builds, so wall-clock figures are inflated and noisy; the
-//! repeatable measure is the instruction count per solve, from
+//! The machine (a 2-core VM) changes speed by up to a factor 1.7 from one minute to the next,
+//! with no change of code and no other job running, so wall-clock figures come as ranges over
+//! repeated runs. The repeatable measure is the instruction count per solve, from
 //! `valgrind --tool=callgrind` on `examples/profile_solve.rs` (the bench's two alternating
 //! problems; the difference of 11000 and 1000 solves, divided by 10000):
 //!
-//! | path  | instructions / solve |
-//! |-------|----------------------|
-//! | warm  | 7 958 (one equality-constrained check of the remembered working set, 4 rows) |
-//! | cold  | 15 039 (4 dual iterations) |
+//! | path | instructions / solve | at the start of 2026-12-13's second session |
+//! |------|----------------------|------|
+//! | `warm`: right-hand sides change, rows do not | 3 909 | 7 958 |
+//! | `moving`: the task rows' entries change too (a moving robot) | 7 870 | (not measured) |
+//! | `cold`: warm start off, 4 dual iterations | 13 346 | 15 039 |
+//!
+//! What made the warm path cheaper: `P` and the rows compared as `u64` words (`memcmp`); only
+//! changed rows normalised again, their finiteness taken from that pass; the constraint list
+//! updated in place (right-hand sides, changed rows) instead of rebuilt; the warm-start check's
+//! Gram factor reused for its leading unchanged rows, which come first because the guessed rows
+//! are ordered by when their normals last changed; `x = x0 + X lambda` with `X = J0 V` kept
+//! with the factor; `N'x0` skipped when `q = 0`.
 //!
 //! `cargo bench -p qp-backends --bench solve --all-features -- --warm-up-time 1 --measurement-time 3`,
-//! controller's QP (7 + 3 variables, 12 rows), medians, one run, load average 2.5 on 2 cores:
+//! controller's QP (7 + 3 variables, 12 rows), criterion medians of three runs of the same code
+//! between 22:15 and 22:25 UTC (nothing else running; run 2 caught the machine at its fast
+//! speed):
 //!
-//! | bench                         | median    | vs Clarabel |
-//! |-------------------------------|-----------|-------------|
-//! | `controller/active-set-warm`  | 1.16 us   | 1/113       |
-//! | `controller/active-set-cold`  | 2.19 us   | 1/60        |
-//! | `controller/clarabel`         | 131 us    | 1           |
+//! | bench                                | run 1     | run 2     | run 3    | target    |
+//! |--------------------------------------|-----------|-----------|----------|-----------|
+//! | `controller/active-set-warm`         | 0.553 us  | 0.277 us  | 0.507 us | <= 0.5 us |
+//! | `controller/active-set-warm-moving`  | 1.19 us   | 0.501 us  | 1.07 us  |           |
+//! | `controller/active-set-cold`         | 1.81 us   | 0.894 us  | 1.68 us  | <= 1.5 us |
+//! | `controller/clarabel`                | 124 us    | 62.0 us   | 75.8 us  |           |
 //!
-//! Under that load the targets (warm <= 0.5 us, cold <= 1.5 us) are not demonstrated; rerun the
-//! bench on an idle machine before quoting absolute figures.
+//! Active-set / Clarabel in the same run: 1/225, 1/224, 1/149 warm; 1/69, 1/69, 1/45 cold. The
+//! ratio moves much less than the absolute figures: with Clarabel at the ~50 us that the
+//! project's brief measured here, the warm solve would take about 0.22 to 0.34 us and the cold
+//! one 0.72 to 1.1 us. The targets are met at the machine's fast speed and missed by up to 21%
+//! at its slow one.
 //!
 //! # Example
 //!
