@@ -11,6 +11,22 @@ use qp_backends::{
 };
 use test_kit::SplitMix64;
 
+/// A warm solve's `status` and `sol` against a fresh cold solve of `prob`: the same status, and
+/// for an optimal one the KKT conditions and the same `x` (1e-9).
+fn assert_matches_cold(what: &str, prob: &Problem, status: QpStatus, sol: &QpSolution) {
+    let (info_c, sol_c) = prob.solve_with::<ActiveSetSolver>(cold());
+    assert_eq!(status, info_c.status, "{what}");
+    if status == QpStatus::Optimal {
+        assert_kkt(what, prob, sol);
+        assert!(
+            same_x(&sol.x, &sol_c.x, 1e-9),
+            "{what}: {:?} vs {:?}",
+            sol.x,
+            sol_c.x
+        );
+    }
+}
+
 fn cold() -> ActiveSetSettings {
     ActiveSetSettings {
         warm_start: false,
@@ -27,16 +43,8 @@ fn warm_sequence_matches_cold_solves() {
     for k in 0..200 {
         let prob = controller_problem(0.3 * k as f64);
         let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
-        let (info_c, sol_c) = prob.solve_with::<ActiveSetSolver>(cold());
         assert_eq!(info.status, QpStatus::Optimal, "step {k}");
-        assert_eq!(info_c.status, QpStatus::Optimal, "step {k}");
-        assert_kkt("warm", &prob, &sol);
-        assert!(
-            same_x(&sol.x, &sol_c.x, 1e-9),
-            "step {k}: {:?} vs {:?}",
-            sol.x,
-            sol_c.x
-        );
+        assert_matches_cold(&format!("step {k}"), &prob, info.status, &sol);
     }
 }
 
@@ -77,10 +85,9 @@ fn changed_rows_with_the_same_active_set_need_no_dual_iteration() {
     for k in 1..50 {
         let prob = controller_problem_moved(1e-3 * k as f64, 1e-4 * k as f64);
         let info = solver.solve(&prob.as_ref(), &mut sol).unwrap();
-        let (_, cold_sol) = prob.solve_with::<ActiveSetSolver>(cold());
         assert_eq!(info.status, QpStatus::Optimal, "step {k}");
         assert_eq!(info.iterations, 0, "step {k}");
-        assert!(same_x(&sol.x, &cold_sol.x, 1e-9), "step {k}");
+        assert_matches_cold(&format!("step {k}"), &prob, info.status, &sol);
     }
 }
 
@@ -117,6 +124,11 @@ fn iteration_cap_is_a_status_with_a_finite_x() {
     assert_eq!(info.status, QpStatus::IterationLimit);
     assert!(sol.x.iter().all(|v| v.is_finite()));
     assert!(info.objective.is_finite());
+}
+
+/// Switches a bound or right-hand side off (to the infinite `off`) when it is finite, else on.
+fn toggle(value: &mut f64, off: f64, on: f64) {
+    *value = if value.is_finite() { off } else { on };
 }
 
 /// The caches behind a warm solve (the constraint list refreshed in place, the guess's factor
@@ -159,29 +171,17 @@ fn cached_structure_follows_every_kind_of_change() {
             }
             3 => {
                 let i = pick(&mut rng, n);
-                let lb = prob.lb.as_mut().unwrap();
-                lb[i] = if lb[i].is_finite() {
-                    f64::NEG_INFINITY
-                } else {
-                    -1.0 + 0.5 * wiggle(&mut rng)
-                };
+                let on = -1.0 + 0.5 * wiggle(&mut rng);
+                toggle(&mut prob.lb.as_mut().unwrap()[i], f64::NEG_INFINITY, on);
             }
             4 => {
                 let i = pick(&mut rng, n);
-                let ub = prob.ub.as_mut().unwrap();
-                ub[i] = if ub[i].is_finite() {
-                    f64::INFINITY
-                } else {
-                    1.0 + 0.5 * wiggle(&mut rng)
-                };
+                let on = 1.0 + 0.5 * wiggle(&mut rng);
+                toggle(&mut prob.ub.as_mut().unwrap()[i], f64::INFINITY, on);
             }
             5 => {
                 let i = pick(&mut rng, 3);
-                prob.h[i] = if prob.h[i].is_finite() {
-                    f64::INFINITY
-                } else {
-                    base.h[i]
-                };
+                toggle(&mut prob.h[i], f64::INFINITY, base.h[i]);
             }
             6 => prob.h[3] = if prob.h[3] >= 0.0 { -1.0 } else { 1.0 },
             7 => {
@@ -198,17 +198,12 @@ fn cached_structure_follows_every_kind_of_change() {
             }
         }
         let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
-        let (info_c, sol_c) = prob.solve_with::<ActiveSetSolver>(cold());
-        assert_eq!(info.status, info_c.status, "step {step} (change {kind})");
-        if info.status == QpStatus::Optimal {
-            assert_kkt("warm", &prob, &sol);
-            assert!(
-                same_x(&sol.x, &sol_c.x, 1e-9),
-                "step {step} (change {kind}): {:?} vs {:?}",
-                sol.x,
-                sol_c.x
-            );
-        }
+        assert_matches_cold(
+            &format!("step {step} (change {kind})"),
+            &prob,
+            info.status,
+            &sol,
+        );
     }
     assert!(kinds_seen.iter().all(|&k| k > 30), "{kinds_seen:?}");
 }
