@@ -129,13 +129,18 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             s.non_optimal_steps, first.t, first.reason
         ),
     };
+    let timing = if args.no_timing {
+        "timing off".to_owned()
+    } else {
+        format!(
+            "in {:.3} s, step p50 {:.2} us, p99 {:.2} us",
+            s.wall_time_s, s.step_time_us.p50, s.step_time_us.p99
+        )
+    };
     println!(
-        "{}: {} steps in {:.3} s (step p50 {:.2} us, p99 {:.2} us), {solver}, {limits}; wrote {}",
+        "{}: {} steps ({timing}), {solver}, {limits}; wrote {}",
         s.scenario,
         s.steps,
-        s.wall_time_s,
-        s.step_time_us.p50,
-        s.step_time_us.p99,
         written.display()
     );
     Ok(())
