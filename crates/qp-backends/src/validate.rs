@@ -173,18 +173,7 @@ pub(crate) fn check_finite_matrix(
     values: &[f64],
     ncols: usize,
 ) -> Result<(), QpError> {
-    if all_finite(values) {
-        return Ok(());
-    }
-    match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        Some((k, &value)) => Err(QpError::NonFiniteMatrix {
-            what,
-            row: k / ncols.max(1),
-            col: k % ncols.max(1),
-            value,
-        }),
-        None => Ok(()),
-    }
+    check_finite_rows(what, values, ncols, 0)
 }
 
 /// Checks that every entry of row `row` of the matrix `what` is finite.
@@ -197,15 +186,25 @@ pub(crate) fn check_finite_row(
     row: usize,
     values: &[f64],
 ) -> Result<(), QpError> {
+    check_finite_rows(what, values, values.len(), row)
+}
+
+/// [`check_finite_matrix`] for rows `first_row..` of the matrix `what`, given as `values`.
+fn check_finite_rows(
+    what: &'static str,
+    values: &[f64],
+    ncols: usize,
+    first_row: usize,
+) -> Result<(), QpError> {
     if all_finite(values) {
         return Ok(());
     }
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(col) => Err(QpError::NonFiniteMatrix {
+    match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((k, &value)) => Err(QpError::NonFiniteMatrix {
             what,
-            row,
-            col,
-            value: values[col],
+            row: first_row + k / ncols.max(1),
+            col: k % ncols.max(1),
+            value,
         }),
         None => Ok(()),
     }

@@ -240,6 +240,28 @@ mod active_set {
         ));
     }
 
+    /// Only changed rows are checked again after a good solve: a NaN arriving in a later row
+    /// must be reported at that row and column.
+    #[test]
+    fn a_bad_entry_in_a_later_row_is_named_after_a_good_solve() {
+        let good = base().leq(&[0.5, 2.0], 3.0).leq(&[-1.0, 0.25], 2.0);
+        let mut solver = ActiveSetSolver::new(good.dims(), Default::default()).unwrap();
+        let mut sol = QpSolution::new(good.dims());
+        solver.solve(&good.as_ref(), &mut sol).unwrap();
+        let mut bad = good.clone();
+        bad.g[2 * 2 + 1] = f64::NAN;
+        assert!(matches!(
+            solver.solve(&bad.as_ref(), &mut sol),
+            Err(QpError::NonFiniteMatrix {
+                what: "G",
+                row: 2,
+                col: 1,
+                ..
+            })
+        ));
+        assert!(sol.x.iter().all(|v| v.is_finite()));
+    }
+
     /// The solver caches a validated `P` and normalised rows between solves; bad data arriving
     /// after good data must still be refused, and good data after bad solved afresh.
     #[test]

@@ -115,14 +115,16 @@ impl ActiveSetSettings {
 ///   definiteness checks and its factorisation;
 /// * a row of `A` or `G` bit-identical to the one normalised before keeps its normalisation (and
 ///   its finiteness check); only changed rows are checked and normalised again;
-/// * while no row changed and the same rows and bounds are infinite as before, the constraint list
-///   keeps its ids and only its right-hand sides are rewritten;
-/// * the warm-start check keeps its Gram factor while the guessed rows, their normals and `P` are
-///   unchanged, and then only solves for the new right-hand sides.
+/// * while the same rows and bounds are in the constraint list as before (the same ones infinite
+///   or all-zero), the list keeps its ids: changed rows are rewritten in place and every
+///   right-hand side is refreshed;
+/// * the warm-start check keeps its Gram factor for the leading guessed rows whose normals did not
+///   change under an unchanged `P` (the guessed rows are ordered least recently changed first),
+///   and factors only the rest.
 ///
 /// Changed data is always checked in full. A test walks through every kind of change (a
-/// right-hand side, a row's entries, a bound, a row or bound switched off or on, `P`) and compares
-/// each warm solve with a fresh cold one.
+/// right-hand side, a row's entries, a bound, a row or bound switched off or on, a row turning
+/// all-zero, `P`) and compares each warm solve with a fresh cold one.
 ///
 /// # Statuses and `x`
 ///
