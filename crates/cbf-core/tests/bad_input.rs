@@ -236,19 +236,24 @@ fn step_errors_are_typed_and_leave_no_nan() {
     ));
 }
 
+/// Two safety boxes on `x_0` that do not intersect: `[-1, -0.5]` and `[0.5, 1]`.
+fn disjoint_safety_boxes() -> (
+    CbfTask<StateSelection, BoxSet>,
+    CbfTask<StateSelection, BoxSet>,
+) {
+    let in_box = |lo: f64, hi: f64| {
+        CbfTask::safety(
+            StateSelection::new([0]),
+            BoxSet::new([lo], [hi], 1.0).unwrap(),
+            ClassK::linear(1.0).unwrap(),
+        )
+    };
+    (in_box(-1.0, -0.5), in_box(0.5, 1.0))
+}
+
 #[test]
 fn contradictory_safety_rows_fall_back_to_zero_velocity() {
-    // Two safety boxes that do not intersect: x in [-1, -0.5] and x in [0.5, 1], from x = 0.
-    let left = CbfTask::safety(
-        StateSelection::new([0]),
-        BoxSet::new([-1.0], [-0.5], 1.0).unwrap(),
-        ClassK::linear(1.0).unwrap(),
-    );
-    let right = CbfTask::safety(
-        StateSelection::new([0]),
-        BoxSet::new([0.5], [1.0], 1.0).unwrap(),
-        ClassK::linear(1.0).unwrap(),
-    );
+    let (left, right) = disjoint_safety_boxes();
     let mut ctl = ControllerBuilder::new(VelocityResolved::new(1))
         .task("left", left)
         .task("right", right)
@@ -309,16 +314,7 @@ impl ControlAffine for Hover {
 
 #[test]
 fn fallback_uses_the_systems_safe_input() {
-    let left = CbfTask::safety(
-        StateSelection::new([0]),
-        BoxSet::new([-1.0], [-0.5], 1.0).unwrap(),
-        ClassK::linear(1.0).unwrap(),
-    );
-    let right = CbfTask::safety(
-        StateSelection::new([0]),
-        BoxSet::new([0.5], [1.0], 1.0).unwrap(),
-        ClassK::linear(1.0).unwrap(),
-    );
+    let (left, right) = disjoint_safety_boxes();
     let mut ctl = ControllerBuilder::new(Hover)
         .task("l", left)
         .task("r", right)
