@@ -1,0 +1,65 @@
+//! Runs the per-step kinematics of the bench (`benches/kinematics.rs`: the Panda's forward pass,
+//! the flange pose and 6 x 7 Jacobian, the image Jacobian of one point) many times, on
+//! configurations that change a little each time, as in a control loop. Meant for instruction
+//! counting, which stays repeatable on a loaded machine:
+//!
+//! ```text
+//! cargo build --release -p robot-kin --example profile_kinematics
+//! valgrind --tool=callgrind target/release/examples/profile_kinematics 1000
+//! valgrind --tool=callgrind target/release/examples/profile_kinematics 11000
+//! ```
+//!
+//! The argument is the number of steps (default 10000). The difference of two runs' totals over
+//! the difference of their step counts is the instruction count of one step without the set-up.
+
+// A command-line tool: it reports on stdout and stderr.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use std::hint::black_box;
+
+use nalgebra::{IsometryMatrix3, Matrix2xX, Matrix6xX, Point3, Translation3};
+use robot_kin::{panda, Camera, KinematicsCache, SerialChain};
+
+fn main() {
+    let count: usize = match std::env::args().nth(1).map(|s| s.parse()) {
+        None => 10_000,
+        Some(Ok(k)) => k,
+        Some(Err(e)) => {
+            eprintln!("profile_kinematics: the step count must be a whole number ({e})");
+            std::process::exit(2);
+        }
+    };
+    let chain = SerialChain::panda();
+    let mut cache = KinematicsCache::new(&chain);
+    let mut jacobian = Matrix6xX::zeros(chain.dof());
+    let mut image = Matrix2xX::zeros(chain.dof());
+    let tip = chain.tip_frame();
+    let camera = Camera::new(
+        chain
+            .frame(
+                panda::FLANGE_LINK,
+                IsometryMatrix3::from_parts(Translation3::new(0.05, 0.0, 0.05), Default::default()),
+            )
+            .expect("the flange is on the chain"),
+    );
+    let mut q = panda::READY;
+    chain.forward(&q, &mut cache).expect("a valid q");
+    let camera_pose = cache.pose(camera.frame()).expect("its own frame");
+    let point = camera_pose * Point3::new(0.05, -0.03, 0.5);
+    let mut checksum = 0.0;
+    for k in 0..count {
+        // 1 mrad per step on every joint (as at 1 kHz and 1 rad/s), back and forth over 0.1 rad.
+        let offset = 1e-3 * (k % 100) as f64;
+        for (qj, ready) in q.iter_mut().zip(panda::READY) {
+            *qj = ready + offset;
+        }
+        chain.forward(black_box(&q), &mut cache).expect("a valid q");
+        let pose = cache.pose(&tip).expect("its own frame");
+        cache.jacobian(&tip, &mut jacobian).expect("6 x 7");
+        let projection = camera
+            .image_jacobian(&cache, black_box(&point), &mut image)
+            .expect("in front of the camera");
+        checksum += pose.translation.x + jacobian[(0, 0)] + image[(0, 0)] + projection.depth();
+    }
+    println!("{count} steps, checksum {checksum:.6}");
+}
