@@ -56,15 +56,17 @@
 //! # Linear algebra: faer's storage, plain-loop kernels
 //!
 //! The active-set backend keeps its factors `L^{-T}` and the triangle `R` in faer `Mat`s, whose
-//! columns are contiguous, and the working-set basis `J` in one column-major buffer (so a Givens
-//! rotation borrows two columns by splitting a slice), and runs every kernel (the Cholesky of a
-//! dense `P`, `J' n`, Givens rotations, back substitution, the warm-start Gram solve) as plain
-//! loops over those column slices. The loops exploit what a general routine cannot see: unit
-//! normals (single-variable rows and bounds cost `O(n)`), a diagonal or triangular `L^{-T}`, and
-//! the shrinking null-space block; and they need no scratch stack. Measured on the dense kernel
-//! itself (`kernel/*` in `benches/solve.rs`, `J' n` at n = 10), faer's `matmul` is not slower:
-//! 101 ns against 99 ns for the plain loop in the run below. The choice rests on the structure
-//! above, not on that kernel.
+//! columns are contiguous, and the working set's orthonormal basis `Q1` in one column-major
+//! buffer (so a Givens rotation borrows two columns by splitting a slice), and runs every kernel
+//! (the Cholesky of a dense `P`, products with `L^{-T}` and its transpose, Gram-Schmidt steps,
+//! Givens rotations, back substitution, the warm-start Gram solve) as plain loops over those
+//! column slices. The loops exploit what a general routine cannot see: unit normals
+//! (single-variable rows and bounds cost `O(n)`), a diagonal or triangular `L^{-T}`, and the
+//! active block's `q` columns (a row entering costs `O(q n)`, not `O(n^2)`); and they need no
+//! scratch stack. Measured on a dense kernel of this size (`kernel/*` in `benches/solve.rs`, an
+//! `n x n` matrix times a vector at n = 10), faer's `matmul` is not slower: 101 ns against 99 ns
+//! for the plain loop in the run below. The choice rests on the structure above, not on that
+//! kernel.
 //!
 //! # Measured speed
 //!

@@ -1,22 +1,29 @@
-//! The working-set factorisation of the Goldfarb-Idnani method.
+//! The working-set factorisation of the Goldfarb-Idnani method, kept in range-space form.
 //!
-//! With the `q` active normals as columns of `N` and `P = L L'`, it keeps
-//! `L^{-1} N = Q [R; 0]` as `J = L^{-T} Q` (`n x n`) and `R` (`q x q`, upper triangular):
+//! With the `q` active normals as columns of `N` and `P = L L'` (`J0 = L^{-T}`), it keeps the
+//! thin QR factorisation `L^{-1} N = Q1 R`: `Q1` (`n x q`, orthonormal columns) and `R` (`q x q`,
+//! upper triangular). For a normal `n_p`, with `v = L^{-1} n_p = J0' n_p`:
 //!
-//! * `d = J' n_p` splits into `d1` (first `q`) and `d2` (the rest);
-//! * the primal step direction is `z = J2 d2` (the `P`-projected part of `P^{-1} n_p` that keeps
-//!   the active rows fixed) and `n_p' z = |d2|^2`;
+//! * `d1 = Q1' v`, and the residual `w = v - Q1 d1`, orthogonal to the active span, with
+//!   `h = |w|` (modified Gram-Schmidt, repeated once when the first pass cancels more than half
+//!   of the norm: "twice is enough" keeps `w` orthogonal to `Q1` to rounding);
+//! * the primal step direction is `z = J0 w = P^{-1} n_p - J0 Q1 d1`, the part of `P^{-1} n_p`
+//!   that keeps the active rows fixed, and `n_p' z = h^2`;
 //! * the dual step direction is `r = R^{-1} d1`;
-//! * adding `n_p` rotates `d2` onto its first entry (Givens on `J2`, which only changes the basis
-//!   of the null space) and appends `d1, |d2|` as a column of `R`;
+//! * adding `n_p` appends `w / h` to `Q1` and `d1, h` as a column of `R`;
 //! * removing column `k` restores the triangle of `R` with Givens rotations applied to the rows
-//!   of `R` and the columns of `J`.
+//!   of `R` and the columns of `Q1`.
 //!
-//! Every step is `O(n^2)`; nothing allocates after [`WorkingSet::new`].
+//! This is the classic method's `J = L^{-T} [Q1 Q2]` without the null-space block `Q2`: the
+//! quantities above are the same (`d2` of the classic method has norm `h`, `J2 J2' n_p = z`), but
+//! nothing `O(n^2)` is rotated when a row enters. Every step is `O(q n)` plus one product with
+//! `J0'` and one with `J0` (`O(n)` for a diagonal `P`, `O(n^2 / 2)` otherwise); nothing allocates
+//! after [`WorkingSet::new`].
 
 use faer::Mat;
 
-use super::kernels::{dot, Givens};
+use super::hessian::Hessian;
+use super::kernels::{axpy, dot, Givens};
 
 /// The normal of one internal constraint `n' x >= b`.
 #[derive(Debug, Clone, Copy)]
@@ -43,16 +50,30 @@ impl Normal<'_> {
     }
 }
 
-/// `J`, `R` and the scratch vectors of one solve.
+/// What [`WorkingSet::project`] found out about a normal `n_p`.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Projection {
+    /// `|v|^2 = |L^{-1} n_p|^2`.
+    pub(super) v_norm2: f64,
+    /// `h = |w|`, the length of the part of `v` outside the active span (`0` when `q = n`).
+    pub(super) h: f64,
+}
+
+/// `Q1`, `R` and the vectors of the last projected normal.
 #[derive(Debug, Clone)]
 pub(super) struct WorkingSet {
     n: usize,
     q: usize,
-    /// `J`, column-major in one buffer (column `c` at `c * n`), so that two columns can be
-    /// borrowed at once by splitting the slice.
-    j: Vec<f64>,
+    /// `Q1`, column-major in one buffer (column `c` at `c * n`), so that two columns can be
+    /// borrowed at once by splitting the slice; room for `n` columns.
+    q1: Vec<f64>,
     r: Mat<f64>,
+    /// `d1 = Q1' v` in the first `q` entries.
     d: Vec<f64>,
+    /// `v`, then the residual `w = v - Q1 d1`.
+    w: Vec<f64>,
+    /// The primal direction `z = J0 w`.
+    z: Vec<f64>,
     r_dir: Vec<f64>,
 }
 
@@ -62,19 +83,17 @@ impl WorkingSet {
         Self {
             n,
             q: 0,
-            j: vec![0.0; n * n],
+            q1: vec![0.0; n * n],
             r: Mat::zeros(n, n),
             d: vec![0.0; n],
+            w: vec![0.0; n],
+            z: vec![0.0; n],
             r_dir: vec![0.0; n],
         }
     }
 
-    /// Empties the working set: `J = J0`, `q = 0`.
-    pub(super) fn reset(&mut self, j0: &Mat<f64>) {
-        let n = self.n;
-        for (c, col) in self.j.chunks_exact_mut(n).enumerate() {
-            col.copy_from_slice(j0.col_as_slice(c));
-        }
+    /// Empties the working set.
+    pub(super) fn reset(&mut self) {
         self.q = 0;
     }
 
@@ -83,46 +102,28 @@ impl WorkingSet {
         self.q
     }
 
-    /// Computes `d = J' n_p`, returns `|d|^2` (`= |L^{-1} n_p|^2`).
-    pub(super) fn project(&mut self, normal: Normal<'_>) -> f64 {
-        match normal {
-            Normal::Dense(row) => {
-                for (dc, col) in self.d.iter_mut().zip(self.j.chunks_exact(self.n)) {
-                    *dc = dot(col, row);
-                }
-            }
-            Normal::Unit { index, sign } => {
-                for (dc, col) in self.d.iter_mut().zip(self.j.chunks_exact(self.n)) {
-                    *dc = sign * col[index];
-                }
-            }
-        }
-        dot(&self.d, &self.d)
-    }
-
-    /// Rotates `d2` (entries `q..n` of `d`) onto its first entry, rotating the columns `q..n` of
-    /// `J` alike, and returns that entry `h` (`|h| = |d2|`; `0` when `q = n`). Afterwards the
-    /// primal direction is `z = h * J[:, q]` ([`WorkingSet::step_column`]).
-    pub(super) fn rotate_null_space(&mut self) -> f64 {
+    /// Projects `normal` onto the active span: computes `v`, `d1`, `w`, `h` and `z` (module docs).
+    pub(super) fn project(&mut self, hessian: &Hessian, normal: Normal<'_>) -> Projection {
         let (n, q) = (self.n, self.q);
-        if q == n {
-            return 0.0;
+        hessian.j0t_times(normal, &mut self.w);
+        let v_norm2 = dot(&self.w, &self.w);
+        let basis = &self.q1[..q * n];
+        let d1 = &mut self.d[..q];
+        d1.fill(0.0);
+        orthogonalise(basis, d1, &mut self.w);
+        let mut w_norm2 = dot(&self.w, &self.w);
+        if w_norm2 < 0.5 * v_norm2 {
+            orthogonalise(basis, d1, &mut self.w);
+            w_norm2 = dot(&self.w, &self.w);
         }
-        for c in (q + 1..n).rev() {
-            let (a, b) = (self.d[c - 1], self.d[c]);
-            if let Some((g, r)) = Givens::zeroing(a, b) {
-                self.d[c - 1] = r;
-                self.d[c] = 0.0;
-                let (u, v) = two_columns(&mut self.j, n, c - 1);
-                g.apply(u, v);
-            }
-        }
-        self.d[q]
+        hessian.j0_times(&self.w, &mut self.z);
+        let h = if q == n { 0.0 } else { w_norm2.sqrt() };
+        Projection { v_norm2, h }
     }
 
-    /// Column `q` of `J` (valid after [`WorkingSet::rotate_null_space`] with `q < n`).
-    pub(super) fn step_column(&self) -> &[f64] {
-        &self.j[self.q * self.n..(self.q + 1) * self.n]
+    /// The primal direction `z` of the last projected normal (scaled so that `n_p' z = h^2`).
+    pub(super) fn primal_direction(&self) -> &[f64] {
+        &self.z
     }
 
     /// The dual direction `r = R^{-1} d1` (length `q`), by back substitution over `R`'s columns.
@@ -141,10 +142,17 @@ impl WorkingSet {
         r_dir
     }
 
-    /// Appends the constraint whose `d` was last rotated: `R[:, q] = d[0..=q]`, `q += 1`.
-    pub(super) fn push(&mut self) {
-        let q = self.q;
-        self.r.col_as_slice_mut(q)[..=q].copy_from_slice(&self.d[..=q]);
+    /// Appends the last projected normal, which must have `h > 0`: `R[:, q] = (d1, h)`,
+    /// `Q1[:, q] = w / h`, `q += 1`.
+    pub(super) fn push(&mut self, h: f64) {
+        let (n, q) = (self.n, self.q);
+        let col = self.r.col_as_slice_mut(q);
+        col[..q].copy_from_slice(&self.d[..q]);
+        col[q] = h;
+        let inv_h = 1.0 / h;
+        for (b, &w) in self.q1[q * n..(q + 1) * n].iter_mut().zip(&self.w) {
+            *b = inv_h * w;
+        }
         self.q += 1;
     }
 
@@ -175,11 +183,22 @@ impl WorkingSet {
                     self.r[(c, cc)] = x;
                     self.r[(c + 1, cc)] = y;
                 }
-                let (u, v) = two_columns(&mut self.j, self.n, c);
+                let (u, v) = two_columns(&mut self.q1, self.n, c);
                 g.apply(u, v);
             }
         }
         self.q -= 1;
+    }
+}
+
+/// One modified Gram-Schmidt pass over the orthonormal columns `b_c` of `basis` (column-major,
+/// `d.len()` columns): for each, `w -= (b_c' w) b_c` and `d_c += b_c' w`.
+fn orthogonalise(basis: &[f64], d: &mut [f64], w: &mut [f64]) {
+    let n = w.len();
+    for (dc, col) in d.iter_mut().zip(basis.chunks_exact(n)) {
+        let c = dot(col, w);
+        *dc += c;
+        axpy(-c, col, w);
     }
 }
 

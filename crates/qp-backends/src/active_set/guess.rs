@@ -156,9 +156,7 @@ impl GuessCheck {
         for (j, &id) in ids.iter().enumerate().skip(valid) {
             let v = &mut self.v[j * n..(j + 1) * n];
             hessian.j0t_times(cons.normal(id), v);
-            let x_dir = &mut self.x_dir[j * n..(j + 1) * n];
-            x_dir.fill(0.0);
-            hessian.add_j0_times(v, x_dir);
+            hessian.j0_times(v, &mut self.x_dir[j * n..(j + 1) * n]);
         }
         // Rows `valid..k` of the Cholesky factor of the Gram matrix V'V (row-major lower triangle).
         for (i, &id) in ids.iter().enumerate().skip(valid) {

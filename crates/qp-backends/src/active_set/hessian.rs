@@ -52,11 +52,6 @@ impl Hessian {
         }
     }
 
-    /// `L^{-T}` of the current `P`, column-major with contiguous columns.
-    pub(super) fn j0(&self) -> &Mat<f64> {
-        &self.j0
-    }
-
     /// The factor's epoch: it changes with every [`Hessian::refactor`].
     pub(super) fn epoch(&self) -> u64 {
         self.epoch
@@ -123,15 +118,16 @@ impl Hessian {
         }
     }
 
-    /// `x += J0 w` (`J0` upper triangular, diagonal for a diagonal `P`).
-    pub(super) fn add_j0_times(&self, w: &[f64], x: &mut [f64]) {
+    /// `out = J0 w` (`J0` upper triangular, diagonal for a diagonal `P`).
+    pub(super) fn j0_times(&self, w: &[f64], out: &mut [f64]) {
         if self.diagonal {
-            for ((xc, &wc), &jc) in x.iter_mut().zip(w).zip(&self.j0_diag) {
-                *xc += jc * wc;
+            for ((o, &wc), &jc) in out.iter_mut().zip(w).zip(&self.j0_diag) {
+                *o = jc * wc;
             }
         } else {
+            out.fill(0.0);
             for (c, &wc) in w.iter().enumerate() {
-                axpy(wc, &self.j0.col_as_slice(c)[..=c], &mut x[..=c]);
+                axpy(wc, &self.j0.col_as_slice(c)[..=c], &mut out[..=c]);
             }
         }
     }
@@ -156,13 +152,13 @@ impl Hessian {
         tmp: &mut [f64],
         x0: &mut [f64],
     ) -> bool {
-        x0.fill(0.0);
         if q.iter().fold(true, |zero, &v| zero & (v == 0.0)) {
+            x0.fill(0.0);
             return true;
         }
         self.j0t_times(Normal::Dense(q), tmp);
         tmp.iter_mut().for_each(|t| *t = -*t);
-        self.add_j0_times(tmp, x0);
+        self.j0_times(tmp, x0);
         false
     }
 
@@ -246,7 +242,7 @@ mod tests {
         let p = [4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0];
         let mut h = Hessian::new(3);
         h.refactor(&p, "test").unwrap();
-        let j = h.j0();
+        let j = &h.j0;
         for r in 0..3 {
             for c in 0..3 {
                 let mut prod = 0.0;

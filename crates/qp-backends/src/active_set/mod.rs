@@ -7,7 +7,7 @@ mod hessian;
 mod kernels;
 
 use constraints::{Built, Constraints, Origin};
-use factor::WorkingSet;
+use factor::{Projection, WorkingSet};
 use guess::{GuessCheck, Start, Tolerances};
 use hessian::Hessian;
 use kernels::axpy;
@@ -95,8 +95,10 @@ impl ActiveSetSettings {
 ///
 /// Every iterate is the minimiser over its working set with non-negative multipliers, so the
 /// returned `x` is always the optimum of a relaxation of the problem, and it is finite.
-/// Equalities enter first and never leave. The working-set factorisation `L^{-1} N = Q [R; 0]`
-/// (kept as `J = L^{-T} Q` and `R`) is updated by Givens rotations in `O(n^2)` per change.
+/// Equalities enter first and never leave. The working set is kept as the thin QR factorisation
+/// `L^{-1} N = Q1 R` (`P = L L'`): a row enters by a Gram-Schmidt step against `Q1`, a row leaves
+/// by Givens rotations of `R`'s rows and `Q1`'s columns, `O(q n)` per change for `q` active rows
+/// (plus `O(n^2)` products with `L^{-1}` when `P` is not diagonal; module `factor`).
 ///
 /// # Warm start
 ///
@@ -172,20 +174,19 @@ impl ActiveSetSolver {
     }
 
     /// Tries to add constraint `id` as an equality (full step whatever its sign). Returns `false`
-    /// and changes nothing but the null-space basis when it depends on the working set.
+    /// and changes nothing when it depends on the working set.
     fn add_forced(&mut self, id: usize) -> bool {
-        let d_norm2 = self.ws.project(self.cons.normal(id));
-        let h = self.ws.rotate_null_space();
+        let Projection { v_norm2, h } = self.ws.project(&self.hessian, self.cons.normal(id));
         let tol = self.settings.dependence_tol;
-        if h * h <= tol * tol * d_norm2 {
+        if h * h <= tol * tol * v_norm2 {
             return false;
         }
         let t = -self.cons.slack(id, &self.x) / (h * h);
-        axpy(t * h, self.ws.step_column(), &mut self.x);
+        axpy(t, self.ws.primal_direction(), &mut self.x);
         for (l, r) in self.lambda.iter_mut().zip(self.ws.dual_direction()) {
             *l -= t * r;
         }
-        self.ws.push();
+        self.ws.push(h);
         self.active.push(id);
         self.lambda.push(t);
         self.is_active[id] = true;
@@ -285,9 +286,8 @@ impl ActiveSetSolver {
                     return QpStatus::IterationLimit;
                 }
                 *iterations += 1;
-                let d_norm2 = self.ws.project(self.cons.normal(p));
-                let h = self.ws.rotate_null_space();
-                let dependent = h * h <= dep_tol2 * d_norm2;
+                let Projection { v_norm2, h } = self.ws.project(&self.hessian, self.cons.normal(p));
+                let dependent = h * h <= dep_tol2 * v_norm2;
                 let s_p = self.cons.slack(p, &self.x);
                 let r = self.ws.dual_direction();
                 let (mut t1, mut block) = (f64::INFINITY, None);
@@ -319,7 +319,7 @@ impl ActiveSetSolver {
                 }
                 lam_p += t;
                 if !dependent {
-                    axpy(t * h, self.ws.step_column(), &mut self.x);
+                    axpy(t, self.ws.primal_direction(), &mut self.x);
                 }
                 match block {
                     Some(k) if t1 < t2 => {
@@ -327,7 +327,7 @@ impl ActiveSetSolver {
                         self.remove_at(k);
                     }
                     _ => {
-                        self.ws.push();
+                        self.ws.push(h);
                         self.active.push(p);
                         self.lambda.push(lam_p);
                         self.is_active[p] = true;
@@ -359,7 +359,7 @@ impl ActiveSetSolver {
         }
         self.x.copy_from_slice(&self.x0);
         self.lambda.clear();
-        self.ws.reset(self.hessian.j0());
+        self.ws.reset();
         let mut iterations = 0;
         for id in 0..self.cons.n_eq() {
             iterations += 1;
