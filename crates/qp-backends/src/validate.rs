@@ -140,7 +140,7 @@ fn check_matrix_cols(what: &'static str, got: usize, n: usize) -> Result<(), QpE
 }
 
 /// True when every entry is finite: one branch-free pass (`v * 0.0` is NaN unless `v` is finite).
-fn all_finite(values: &[f64]) -> bool {
+pub(crate) fn all_finite(values: &[f64]) -> bool {
     let mut acc = [0.0_f64; 4];
     let mut chunks = values.chunks_exact(4);
     for c in &mut chunks {

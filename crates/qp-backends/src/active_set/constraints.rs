@@ -84,6 +84,8 @@ pub(super) struct Constraints {
     raw: Vec<f64>,
     /// Normalisation of each row of `[A; G]`, `None` until first computed.
     norms: Vec<Option<RowNorm>>,
+    /// Whether every entry of `norms` is known (entries never go back to `None`).
+    all_normalised: bool,
     list: Vec<Constraint>,
     /// Whether `list` was completely built from the current `norms` (a later build with known
     /// rows and the same pattern of infinite right-hand sides then only refreshes `rhs`).
@@ -98,6 +100,9 @@ pub(super) struct Constraints {
     /// Constraint ids of each variable's lower and upper bound, if finite.
     lower_id: Vec<Option<usize>>,
     upper_id: Vec<Option<usize>>,
+    /// Whether any entry of `lower_id`, `upper_id` is `Some`.
+    any_lower: bool,
+    any_upper: bool,
 }
 
 impl Constraints {
@@ -108,6 +113,7 @@ impl Constraints {
             rows: vec![0.0; (m_ineq + m_eq) * n],
             raw: vec![0.0; (m_ineq + m_eq) * n],
             norms: vec![None; m_ineq + m_eq],
+            all_normalised: false,
             list: Vec::with_capacity(m_ineq + m_eq + 2 * n),
             list_valid: false,
             epoch: 0,
@@ -116,6 +122,8 @@ impl Constraints {
             ineq_id: vec![None; m_ineq],
             lower_id: vec![None; n],
             upper_id: vec![None; n],
+            any_lower: false,
+            any_upper: false,
         }
     }
 
@@ -129,7 +137,7 @@ impl Constraints {
         // The common case first: every row as before, compared in two long runs.
         let (a, g) = (qp.a.as_slice(), qp.g.as_slice());
         let (raw_a, raw_g) = self.raw.split_at(a.len());
-        if self.norms.iter().all(Option::is_some) && bits_equal(raw_a, a) && bits_equal(raw_g, g) {
+        if self.all_normalised && bits_equal(raw_a, a) && bits_equal(raw_g, g) {
             return Ok(());
         }
         let m_eq = qp.a.nrows();
@@ -141,6 +149,7 @@ impl Constraints {
             let id = self.eq_id[i];
             self.sync_row(i, qp.a.row(i), 1.0, ("A", i), id)?;
         }
+        self.all_normalised = true;
         Ok(())
     }
 
@@ -243,6 +252,8 @@ impl Constraints {
                 }
             }
         }
+        self.any_lower = self.lower_id.iter().any(Option::is_some);
+        self.any_upper = self.upper_id.iter().any(Option::is_some);
         self.list_valid = true;
         Built::Ready
     }
@@ -280,8 +291,8 @@ impl Constraints {
                 }
             }
         }
-        refresh_bounds(&mut self.list, &self.lower_id, qp.lb, 1.0)?;
-        refresh_bounds(&mut self.list, &self.upper_id, qp.ub, -1.0)?;
+        refresh_bounds(&mut self.list, &self.lower_id, self.any_lower, qp.lb, 1.0)?;
+        refresh_bounds(&mut self.list, &self.upper_id, self.any_upper, qp.ub, -1.0)?;
         Some(Built::Ready)
     }
 
@@ -388,15 +399,17 @@ fn shape_of(norm: RowNorm, offset: usize, sign: f64) -> Option<(Shape, f64)> {
 }
 
 /// Rewrites the right-hand sides `sign * bound_i` of one side's bound constraints (`ids` per
-/// variable); `None` when a bound's finiteness no longer matches its presence in the list.
+/// variable, `any` when one of them is in the list); `None` when a bound's finiteness no longer
+/// matches its presence in the list.
 fn refresh_bounds(
     list: &mut [Constraint],
     ids: &[Option<usize>],
+    any: bool,
     bounds: Option<&[f64]>,
     sign: f64,
 ) -> Option<()> {
     match bounds {
-        None => ids.iter().all(Option::is_none).then_some(()),
+        None => (!any).then_some(()),
         Some(bounds) => {
             for (&id, &bound) in ids.iter().zip(bounds) {
                 match id {

@@ -15,7 +15,9 @@ use kernels::axpy;
 use crate::problem::{
     BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, WarmStart,
 };
-use crate::validate::{check_finite_matrix, check_shape, check_solution, check_vectors};
+use crate::validate::{
+    all_finite, check_finite_matrix, check_shape, check_solution, check_vectors,
+};
 
 /// Settings of [`ActiveSetSolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -471,7 +473,7 @@ impl QpSolver for ActiveSetSolver {
             self.hessian.refactor(p, Self::NAME)?;
         }
         let (mut status, iterations) = self.run(qp);
-        let finite = self.x.iter().chain(&self.lambda).all(|v| v.is_finite());
+        let finite = all_finite(&self.x) && all_finite(&self.lambda);
         if !finite {
             status = QpStatus::NumericalTrouble;
             self.x.fill(0.0);
