@@ -92,6 +92,8 @@ pub(super) struct Constraints {
     list_valid: bool,
     /// Advanced whenever the list is rebuilt or a normal in it changes; the source of the stamps.
     epoch: u64,
+    /// Advanced whenever the list is rebuilt: equal layouts mean the same ids for the same rows.
+    layout: u64,
     n_eq: usize,
     /// Constraint id of each `A` row, if it is in the list.
     eq_id: Vec<Option<usize>>,
@@ -117,6 +119,7 @@ impl Constraints {
             list: Vec::with_capacity(m_ineq + m_eq + 2 * n),
             list_valid: false,
             epoch: 0,
+            layout: 0,
             n_eq: 0,
             eq_id: vec![None; m_eq],
             ineq_id: vec![None; m_ineq],
@@ -208,6 +211,7 @@ impl Constraints {
         }
         self.list_valid = false;
         self.epoch = self.epoch.wrapping_add(1);
+        self.layout = self.layout.wrapping_add(1);
         self.list.clear();
         self.eq_id.fill(None);
         self.ineq_id.fill(None);
@@ -262,6 +266,12 @@ impl Constraints {
     /// normal is rewritten, so an equal stamp means the same constraint with the same normal.
     pub(super) fn stamp(&self, id: usize) -> u64 {
         self.list[id].stamp
+    }
+
+    /// The list's layout: it changes whenever the list is rebuilt, so while it is equal every
+    /// constraint id names the same row or bound.
+    pub(super) fn layout(&self) -> u64 {
+        self.layout
     }
 
     /// Rewrites the right-hand sides of the valid list in place; `None` when the pattern of

@@ -160,8 +160,14 @@ pub struct ActiveSetSolver {
     lambda: Vec<f64>,
     n_eq_active: usize,
     is_active: Vec<bool>,
+    /// The remembered working set: rows of `G` and bounds active in the previous optimal solve
+    /// (or given to [`WarmStart::warm_start_from`]).
     warm_ineq: Vec<bool>,
     warm_box: Vec<BoundState>,
+    /// The same working set's inequality and bound constraint ids, valid while the constraint
+    /// list has the layout `warm_layout` (`None` after [`WarmStart::warm_start_from`]).
+    warm_ids: Vec<usize>,
+    warm_layout: Option<u64>,
     warm_pending: bool,
 }
 
@@ -207,24 +213,27 @@ impl ActiveSetSolver {
     fn try_guess(&mut self) -> bool {
         self.guess_ids.clear();
         self.guess_ids.extend(0..self.cons.n_eq());
-        for i in 0..self.dims.m_ineq {
-            if let (true, Some(id)) = (self.warm_ineq[i], self.cons.ineq_id(i)) {
-                self.guess_ids.push(id);
+        if self.warm_layout == Some(self.cons.layout()) {
+            self.guess_ids.extend_from_slice(&self.warm_ids);
+        } else {
+            for i in 0..self.dims.m_ineq {
+                if let (true, Some(id)) = (self.warm_ineq[i], self.cons.ineq_id(i)) {
+                    self.guess_ids.push(id);
+                }
             }
-        }
-        for i in 0..self.dims.n {
-            let id = match self.warm_box[i] {
-                BoundState::Free => None,
-                BoundState::Lower => self.cons.bound_id(i, false),
-                BoundState::Upper => self.cons.bound_id(i, true),
-            };
-            self.guess_ids.extend(id);
+            for i in 0..self.dims.n {
+                let id = match self.warm_box[i] {
+                    BoundState::Free => None,
+                    BoundState::Lower => self.cons.bound_id(i, false),
+                    BoundState::Upper => self.cons.bound_id(i, true),
+                };
+                self.guess_ids.extend(id);
+            }
         }
         // Least recently changed normals first (equalities stay in front): the factor of the
         // leading rows that did not change since the last solve is reused (module `guess`).
         let cons = &self.cons;
         sort_by_key_small(&mut self.guess_ids[cons.n_eq()..], |id| cons.stamp(id));
-        self.preferred.fill(false);
         for &id in &self.guess_ids {
             self.preferred[id] = true;
         }
@@ -347,13 +356,12 @@ impl ActiveSetSolver {
         self.x0_is_zero = self
             .hessian
             .unconstrained_minimiser(qp.q, &mut self.tmp, &mut self.x0);
-        self.x.copy_from_slice(&self.x0);
         self.active.clear();
         self.lambda.clear();
         self.n_eq_active = 0;
-        self.is_active.fill(false);
         self.preferred.fill(false);
         if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol) {
+            self.x.copy_from_slice(&self.x0);
             return (QpStatus::Infeasible, 0);
         }
         if self.warm_pending && self.try_guess() {
@@ -361,6 +369,7 @@ impl ActiveSetSolver {
         }
         self.x.copy_from_slice(&self.x0);
         self.lambda.clear();
+        self.is_active.fill(false);
         self.ws.reset();
         let mut iterations = 0;
         for id in 0..self.cons.n_eq() {
@@ -448,6 +457,8 @@ impl QpSolver for ActiveSetSolver {
             is_active: vec![false; m_eq + m_ineq + 2 * n],
             warm_ineq: vec![false; m_ineq],
             warm_box: vec![BoundState::Free; n],
+            warm_ids: Vec::with_capacity(n),
+            warm_layout: None,
             warm_pending: false,
         })
     }
@@ -484,6 +495,10 @@ impl QpSolver for ActiveSetSolver {
         if status == QpStatus::Optimal && self.settings.warm_start {
             self.warm_ineq.copy_from_slice(&out.active_ineq);
             self.warm_box.copy_from_slice(&out.active_box);
+            self.warm_ids.clear();
+            self.warm_ids
+                .extend_from_slice(&self.active[self.n_eq_active..]);
+            self.warm_layout = Some(self.cons.layout());
             self.warm_pending = true;
         } else {
             self.warm_pending = false;
@@ -504,6 +519,7 @@ impl WarmStart for ActiveSetSolver {
         if guess.active_ineq.len() == self.dims.m_ineq && guess.active_box.len() == self.dims.n {
             self.warm_ineq.copy_from_slice(&guess.active_ineq);
             self.warm_box.copy_from_slice(&guess.active_box);
+            self.warm_layout = None;
             self.warm_pending = true;
         }
     }
