@@ -36,6 +36,12 @@ pub trait Target {
     fn dim(&self) -> usize;
     /// Writes `sigma_d(t)` and `d sigma_d / dt` (each length `dim`). Must not allocate.
     fn at(&self, t: f64, position: &mut [f64], velocity: &mut [f64]);
+    /// The value of a target that never moves (finite, length `dim`; its velocity is 0), which a
+    /// barrier then reads in place instead of calling [`Target::at`] and checking the result at
+    /// every step. Default `None` (a moving target).
+    fn constant(&self) -> Option<&[f64]> {
+        None
+    }
 }
 
 /// A constant target.
@@ -61,6 +67,9 @@ impl Target for FixedTarget {
     fn at(&self, _t: f64, position: &mut [f64], velocity: &mut [f64]) {
         position.copy_from_slice(&self.0);
         velocity.fill(0.0);
+    }
+    fn constant(&self) -> Option<&[f64]> {
+        Some(&self.0)
     }
 }
 
@@ -148,16 +157,27 @@ impl<T: Target> Barrier for Tracking<T> {
         dh_dsigma: &mut [f64],
         dh_dt: &mut [f64],
     ) -> Result<(), EvalError> {
-        let (position, velocity) = (&mut self.position, &mut self.velocity);
-        self.target.at(t, position, velocity);
-        check_finite_eval("tracking target", position)?;
-        check_finite_eval("tracking target velocity", velocity)?;
-        let (mut sq, mut along) = (0.0, 0.0);
+        // e = sigma - sigma_d; along = e . sigma_d' (0 for a constant target).
+        let (position, along): (&[f64], f64) = match self.target.constant() {
+            Some(position) => (position, 0.0),
+            None => {
+                let (position, velocity) = (&mut self.position, &mut self.velocity);
+                self.target.at(t, position, velocity);
+                check_finite_eval("tracking target", position)?;
+                check_finite_eval("tracking target velocity", velocity)?;
+                let along = sigma
+                    .iter()
+                    .zip(&*position)
+                    .zip(&*velocity)
+                    .fold(0.0, |along, ((&s, &p), &v)| along + (s - p) * v);
+                (position, along)
+            }
+        };
+        let mut sq = 0.0;
         let slope = -2.0 * self.gamma_t;
-        for (((&s, &p), &v), d) in sigma.iter().zip(&*position).zip(&*velocity).zip(dh_dsigma) {
+        for ((&s, &p), d) in sigma.iter().zip(position).zip(dh_dsigma) {
             let e = s - p;
             sq += e * e;
-            along += e * v;
             *d = slope * e;
         }
         h[0] = -self.gamma_t * sq;
