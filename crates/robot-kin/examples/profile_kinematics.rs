@@ -9,8 +9,10 @@
 //! valgrind --tool=callgrind target/release/examples/profile_kinematics 11000
 //! ```
 //!
-//! The argument is the number of steps (default 10000). The difference of two runs' totals over
-//! the difference of their step counts is the instruction count of one step without the set-up.
+//! The argument is the number of steps (default 10000); `rows` before it uses the row-major
+//! queries a controller uses instead ([`KinematicsCache::position_jacobian`] and
+//! [`Camera::image_jacobian_rows`]). The difference of two runs' totals over the difference of
+//! their step counts is the instruction count of one step without the set-up.
 
 // A command-line tool: it reports on stdout and stderr.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
@@ -21,7 +23,12 @@ use nalgebra::{IsometryMatrix3, Matrix2xX, Matrix6xX, Point3, Translation3};
 use robot_kin::{panda, Camera, KinematicsCache, SerialChain};
 
 fn main() {
-    let count: usize = match std::env::args().nth(1).map(|s| s.parse()) {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let row_major = args.first().is_some_and(|a| a == "rows");
+    if row_major {
+        args.remove(0);
+    }
+    let count: usize = match args.first().map(|s| s.parse()) {
         None => 10_000,
         Some(Ok(k)) => k,
         Some(Err(e)) => {
@@ -33,6 +40,8 @@ fn main() {
     let mut cache = KinematicsCache::new(&chain);
     let mut jacobian = Matrix6xX::zeros(chain.dof());
     let mut image = Matrix2xX::zeros(chain.dof());
+    let (mut position_rows, mut image_rows) =
+        (vec![0.0; 3 * chain.dof()], vec![0.0; 2 * chain.dof()]);
     let tip = chain.tip_frame();
     let camera = Camera::new(
         chain
@@ -54,12 +63,22 @@ fn main() {
             *qj = ready + offset;
         }
         chain.forward(black_box(&q), &mut cache).expect("a valid q");
-        let pose = cache.pose(&tip).expect("its own frame");
-        cache.jacobian(&tip, &mut jacobian).expect("6 x 7");
-        let projection = camera
-            .image_jacobian(&cache, black_box(&point), &mut image)
-            .expect("in front of the camera");
-        checksum += pose.translation.x + jacobian[(0, 0)] + image[(0, 0)] + projection.depth();
+        checksum += if row_major {
+            let position = cache
+                .position_jacobian(&tip, &mut position_rows)
+                .expect("3 x 7");
+            let projection = camera
+                .image_jacobian_rows(&cache, black_box(&point), &mut image_rows)
+                .expect("in front of the camera");
+            position.x + position_rows[0] + image_rows[0] + projection.depth()
+        } else {
+            let pose = cache.pose(&tip).expect("its own frame");
+            cache.jacobian(&tip, &mut jacobian).expect("6 x 7");
+            let projection = camera
+                .image_jacobian(&cache, black_box(&point), &mut image)
+                .expect("in front of the camera");
+            pose.translation.x + jacobian[(0, 0)] + image[(0, 0)] + projection.depth()
+        };
     }
     println!("{count} steps, checksum {checksum:.6}");
 }

@@ -95,6 +95,16 @@ impl KinematicsCache {
         }
     }
 
+    /// The origin of `frame` in base coordinates (m): the translation of
+    /// [`pose_unchecked`](Self::pose_unchecked) without its rotation product.
+    fn origin_unchecked(&self, frame: &Frame) -> Vector3<f64> {
+        let offset = frame.offset().translation.vector;
+        match frame.joint() {
+            Some(j) => self.joints[j].rotation * offset + self.joints[j].translation.vector,
+            None => offset,
+        }
+    }
+
     /// Pose of the tip link frame in the base frame (see [`pose`](Self::pose)).
     pub fn tip_pose(&self) -> IsometryMatrix3<f64> {
         self.pose_unchecked(&self.tip)
@@ -120,7 +130,7 @@ impl KinematicsCache {
                 got: out.ncols(),
             });
         }
-        let point = self.pose_unchecked(frame).translation.vector;
+        let point = self.origin_unchecked(frame);
         self.write_jacobian(frame.moved_by(), &point, out);
         Ok(())
     }
@@ -141,21 +151,60 @@ impl KinematicsCache {
     ) where
         S: RawStorageMut<f64, U6, Dyn>,
     {
-        for (j, frame) in self.joints.iter().enumerate() {
+        for j in 0..self.dof() {
             let mut column = out.column_mut(j);
             if j >= moved_by {
                 column.fill(0.0);
                 continue;
             }
-            let z: Vector3<f64> = frame.rotation.matrix().column(2).into();
-            if self.rotational[j] {
-                let v = z.cross(&(point - frame.translation.vector));
-                column.fixed_rows_mut::<3>(0).copy_from(&v);
-                column.fixed_rows_mut::<3>(3).copy_from(&z);
+            let (linear, angular) = self.jacobian_column(j, point);
+            column.fixed_rows_mut::<3>(0).copy_from(&linear);
+            column.fixed_rows_mut::<3>(3).copy_from(&angular);
+        }
+    }
+
+    /// The position of `frame`'s origin (base frame, m) and the linear-velocity rows of its
+    /// geometric Jacobian (base axes, m/rad or m/m) into `rows`, **row-major** 3 x n:
+    /// `rows[r * n + j] = dp_r / dq_j`. The rows 0..3 of [`jacobian`](Self::jacobian) without the
+    /// angular ones, laid out as a QP's constraint rows are.
+    pub fn position_jacobian(
+        &self,
+        frame: &Frame,
+        rows: &mut [f64],
+    ) -> Result<Vector3<f64>, KinError> {
+        self.check(frame)?;
+        let n = self.dof();
+        if rows.len() != 3 * n {
+            return Err(KinError::Dimension {
+                what: "position jacobian entries (3 x n)",
+                expected: 3 * n,
+                got: rows.len(),
+            });
+        }
+        let point = self.origin_unchecked(frame);
+        let (x_row, rest) = rows.split_at_mut(n);
+        let (y_row, z_row) = rest.split_at_mut(n);
+        for j in 0..n {
+            let linear = if j < frame.moved_by() {
+                self.jacobian_column(j, &point).0
             } else {
-                column.fixed_rows_mut::<3>(0).copy_from(&z);
-                column.fixed_rows_mut::<3>(3).fill(0.0);
-            }
+                Vector3::zeros()
+            };
+            (x_row[j], y_row[j], z_row[j]) = (linear.x, linear.y, linear.z);
+        }
+        Ok(point)
+    }
+
+    /// Column `j` of the geometric Jacobian of a point `point` (base frame) moved by joint `j`:
+    /// `(z_j x (point - o_j), z_j)` for a revolute joint with axis `z_j` through `o_j`,
+    /// `(z_j, 0)` for a prismatic one.
+    #[inline]
+    fn jacobian_column(&self, j: usize, point: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let (z, on_axis, rotational) = self.joint_axis(j);
+        if rotational {
+            (z.cross(&(point - on_axis)), z)
+        } else {
+            (z, Vector3::zeros())
         }
     }
 

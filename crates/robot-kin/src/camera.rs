@@ -174,15 +174,50 @@ impl Camera {
                 got: out.ncols(),
             });
         }
+        self.image_jacobian_columns(cache, p, |j, dx, dy| {
+            (out[(0, j)], out[(1, j)]) = (dx, dy);
+        })
+    }
+
+    /// [`image_jacobian`](Self::image_jacobian) into `rows`, **row-major** 2 x n:
+    /// `rows[j] = dx/dq_j`, `rows[n + j] = dy/dq_j`, laid out as a QP's constraint rows are.
+    pub fn image_jacobian_rows(
+        &self,
+        cache: &KinematicsCache,
+        p: &Point3<f64>,
+        rows: &mut [f64],
+    ) -> Result<Projection, KinError> {
+        let n = cache.dof();
+        if rows.len() != 2 * n {
+            return Err(KinError::Dimension {
+                what: "image jacobian entries (2 x n)",
+                expected: 2 * n,
+                got: rows.len(),
+            });
+        }
+        let (x_row, y_row) = rows.split_at_mut(n);
+        self.image_jacobian_columns(cache, p, |j, dx, dy| {
+            (x_row[j], y_row[j]) = (dx, dy);
+        })
+    }
+
+    /// The projection of `p`, and column `j` of its image Jacobian passed to `write(j, dx/dq_j,
+    /// dy/dq_j)` for every joint (`out` sized by the caller).
+    #[inline]
+    fn image_jacobian_columns(
+        &self,
+        cache: &KinematicsCache,
+        p: &Point3<f64>,
+        mut write: impl FnMut(usize, f64, f64),
+    ) -> Result<Projection, KinError> {
         let pose = cache.pose(&self.frame)?;
         let projection = self.project_from(&pose, p)?;
         let rotation = pose.rotation;
         let inv_z = 1.0 / projection.depth();
         let s = projection.normalized;
         for j in 0..cache.dof() {
-            let mut column = out.column_mut(j);
             if j >= self.frame.moved_by() {
-                column.fill(0.0);
+                write(j, 0.0, 0.0);
                 continue;
             }
             let (axis, on_axis, rotational) = cache.joint_axis(j);
@@ -192,8 +227,7 @@ impl Camera {
                 axis
             };
             let d = -rotation.inverse_transform_vector(&world);
-            column[0] = (d.x - s.x * d.z) * inv_z;
-            column[1] = (d.y - s.y * d.z) * inv_z;
+            write(j, (d.x - s.x * d.z) * inv_z, (d.y - s.y * d.z) * inv_z);
         }
         Ok(projection)
     }

@@ -1,5 +1,5 @@
 //! After setup, a control step's kinematics allocates nothing: forward pass, poses, Jacobians,
-//! projection, image Jacobian, and their error paths.
+//! projection, image Jacobian (column and row-major forms), and their error paths.
 
 use nalgebra::{IsometryMatrix3, Matrix2xX, Matrix6xX, Point3};
 use robot_kin::{panda, Camera, KinematicsCache, SerialChain};
@@ -14,6 +14,7 @@ fn evaluation_allocates_nothing_after_setup() {
     let mut cache = KinematicsCache::new(&chain);
     let mut jacobian = Matrix6xX::zeros(7);
     let mut image = Matrix2xX::zeros(7);
+    let mut rows = [0.0; 21];
     let tip = chain.tip_frame();
     let middle = chain
         .frame("panda_link4", IsometryMatrix3::translation(0.0, 0.1, 0.0))
@@ -35,6 +36,10 @@ fn evaluation_allocates_nothing_after_setup() {
             let point = cache.pose(camera.frame()).unwrap() * Point3::new(0.0, 0.0, 0.5);
             camera.project(&cache, &point).unwrap();
             camera.image_jacobian(&cache, &point, &mut image).unwrap();
+            cache.position_jacobian(&tip, &mut rows).unwrap();
+            camera
+                .image_jacobian_rows(&cache, &point, &mut rows[..14])
+                .unwrap();
             // Errors carry no heap data either.
             assert!(chain.forward(&q[..6], &mut cache).is_err());
             assert!(camera

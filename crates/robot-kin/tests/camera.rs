@@ -93,6 +93,14 @@ fn points_at_or_behind_the_camera_plane_are_errors() {
             ..
         })
     ));
+    assert!(matches!(
+        camera.image_jacobian_rows(&cache, &(pose * Point3::new(0.0, 0.0, 1.0)), &mut [0.0; 13]),
+        Err(KinError::Dimension {
+            expected: 14,
+            got: 13,
+            ..
+        })
+    ));
 }
 
 #[test]
@@ -190,6 +198,15 @@ fn image_jacobian_matches_finite_differences_and_the_factored_form() {
             chain.forward(&q, &mut cache).unwrap();
             let p = random_point_in_view(&cache, &camera, &mut rng);
             let projection = camera.image_jacobian(&cache, &p, &mut image).unwrap();
+            // The row-major form: the same projection and entries, bit for bit.
+            let mut rows = vec![f64::NAN; 2 * n];
+            let same = camera.image_jacobian_rows(&cache, &p, &mut rows).unwrap();
+            assert_eq!(same.normalized, projection.normalized);
+            for (i, row) in rows.chunks_exact(n).enumerate() {
+                for (j, &v) in row.iter().enumerate() {
+                    assert_eq!(v, image[(i, j)], "image row {i}, column {j}");
+                }
+            }
 
             let s_at = |x: &[f64], out: &mut [f64]| {
                 let mut c = KinematicsCache::new(&chain);

@@ -33,13 +33,23 @@ fn frames(chain: &SerialChain) -> Vec<Frame> {
 fn check_against_finite_differences(chain: &SerialChain, seed: u64, configurations: usize) {
     let mut rng = SplitMix64::new(seed);
     let mut cache = KinematicsCache::new(chain);
-    let mut jacobian = Matrix6xX::zeros(chain.dof());
+    let n = chain.dof();
+    let mut jacobian = Matrix6xX::zeros(n);
     let frames = frames(chain);
     for _ in 0..configurations {
         let q = common::random_q(chain, &mut rng);
         chain.forward(&q, &mut cache).unwrap();
         for frame in &frames {
             cache.jacobian(frame, &mut jacobian).unwrap();
+            // The row-major position query: the same position and linear rows, bit for bit.
+            let mut rows = vec![f64::NAN; 3 * n];
+            let position = cache.position_jacobian(frame, &mut rows).unwrap();
+            assert_eq!(position, cache.pose(frame).unwrap().translation.vector);
+            for (r, row) in rows.chunks_exact(n).enumerate() {
+                for (j, &v) in row.iter().enumerate() {
+                    assert_eq!(v, jacobian[(r, j)], "linear row {r}, column {j}");
+                }
+            }
             let numeric = common::numeric_jacobian(chain, frame, &q, STEP);
             for (j, column) in numeric.iter().enumerate() {
                 for (i, &expected) in column.iter().enumerate() {

@@ -153,6 +153,20 @@ fn wrong_inputs_are_errors_not_panics() {
             ..
         })
     ));
+    assert!(matches!(
+        cache.position_jacobian(&chain.tip_frame(), &mut [0.0; 20]),
+        Err(KinError::Dimension {
+            expected: 21,
+            got: 20,
+            ..
+        })
+    ));
+    assert_eq!(
+        cache
+            .position_jacobian(&other.tip_frame(), &mut [0.0; 21])
+            .unwrap_err(),
+        KinError::ForeignChain { what: "frame" }
+    );
     // A prismatic joint pushed to 1e300 m is reported, not turned into infinities.
     let xml = r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
         <joint name="p1" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/>
