@@ -39,7 +39,9 @@
 //!   for joints after the frame. Its rows are the task Jacobians `J(q)` of the paper's
 //!   Jacobian-based tasks, eq. (2) `sigma' = J(q) q'`, i.e. the `d sigma / d x` of the CBF
 //!   constraint eq. (6) for the velocity-resolved arm `x = q`, `u = q'` (MATH.md sections 1-2):
-//!   rows 0..3 for the end-effector position task `T_p` of the paper's section IV.
+//!   rows 0..3 for the end-effector position task `T_p` of the paper's section IV;
+//! * [`KinematicsCache::position_jacobian`]: the frame's origin and those rows 0..3 alone,
+//!   row-major (`rows[r * n + j]`), the layout of a QP's constraint rows.
 //!
 //! # Camera (MATH.md section 7)
 //!
@@ -53,7 +55,8 @@
 //! ```
 //!
 //! and [`Camera::image_jacobian`] the 2 x n `ds/dq = L_s blockdiag(R_cw, R_cw) J_c(q)`, the
-//! Jacobian of the visual servoing task `T_s` of the paper's section IV (`sigma = s`).
+//! Jacobian of the visual servoing task `T_s` of the paper's section IV (`sigma = s`);
+//! [`Camera::image_jacobian_rows`] writes the same entries row-major.
 //!
 //! # Example
 //!
