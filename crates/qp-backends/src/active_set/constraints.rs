@@ -145,24 +145,35 @@ impl Constraints {
         }
         let m_eq = qp.a.nrows();
         for i in 0..qp.g.nrows() {
-            let id = self.ineq_id[i];
-            self.sync_row(m_eq + i, qp.g.row(i), -1.0, ("G", i), id)?;
+            if !self.knows_row(m_eq + i, qp.g.row(i)) {
+                let id = self.ineq_id[i];
+                self.renormalise_row(m_eq + i, qp.g.row(i), -1.0, ("G", i), id)?;
+            }
         }
         for i in 0..m_eq {
-            let id = self.eq_id[i];
-            self.sync_row(i, qp.a.row(i), 1.0, ("A", i), id)?;
+            if !self.knows_row(i, qp.a.row(i)) {
+                let id = self.eq_id[i];
+                self.renormalise_row(i, qp.a.row(i), 1.0, ("A", i), id)?;
+            }
         }
         self.all_normalised = true;
         Ok(())
     }
 
-    /// [`Constraints::sync_rows`] for row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1` for `G`),
-    /// which is row `at.1` of matrix `at.0` in the problem and constraint `id` of the list. A
-    /// changed row keeps its place in a valid list (its normal and scale are rewritten there, the
-    /// epoch changes) unless it became all-zero; [`Constraints::build`] rewrites the right-hand
-    /// sides.
-    #[inline]
-    fn sync_row(
+    /// Whether row `r` of `[A; G]` is normalised from a row bit-identical to `row`: the per-row
+    /// test of [`Constraints::sync_rows`], inlined into its loop.
+    #[inline(always)]
+    fn knows_row(&self, r: usize, row: &[f64]) -> bool {
+        let n = self.n;
+        self.norms[r].is_some() && bits_equal(&self.raw[r * n..(r + 1) * n], row)
+    }
+
+    /// [`Constraints::sync_rows`] for a changed row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1`
+    /// for `G`), which is row `at.1` of matrix `at.0` in the problem and constraint `id` of the
+    /// list. A changed row keeps its place in a valid list (its normal and scale are rewritten
+    /// there, the epoch changes) unless it became all-zero; [`Constraints::build`] rewrites the
+    /// right-hand sides.
+    fn renormalise_row(
         &mut self,
         r: usize,
         row: &[f64],
@@ -171,15 +182,11 @@ impl Constraints {
         id: Option<usize>,
     ) -> Result<(), QpError> {
         let n = self.n;
-        let raw = &mut self.raw[r * n..(r + 1) * n];
-        if self.norms[r].is_some() && bits_equal(raw, row) {
-            return Ok(());
-        }
         let Some(norm) = normalise_into(row, sign, &mut self.rows[r * n..(r + 1) * n]) else {
             // A NaN or infinite entry (normalise_into found a non-finite sum of squares).
             return check_finite_row(at.0, at.1, row);
         };
-        raw.copy_from_slice(row);
+        self.raw[r * n..(r + 1) * n].copy_from_slice(row);
         self.norms[r] = Some(norm);
         match (id, shape_of(norm, r * n, sign)) {
             (_, _) if !self.list_valid => {}
