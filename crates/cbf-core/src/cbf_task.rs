@@ -98,19 +98,12 @@ where
         self.barrier
             .evaluate(&self.sigma, t, rows.h, &mut self.dh_dsigma, rows.dh_dt)?;
         let (dim, n_x) = (self.sigma.len(), x.len());
-        rows.dh_dx.fill(0.0);
         for (dh_row, dsig_row) in rows
             .dh_dx
             .chunks_exact_mut(n_x)
             .zip(self.dh_dsigma.chunks_exact(dim))
         {
-            for (&c, j_row) in dsig_row.iter().zip(self.jacobian.chunks_exact(n_x)) {
-                if c != 0.0 {
-                    for (d, &j) in dh_row.iter_mut().zip(j_row) {
-                        *d += c * j;
-                    }
-                }
-            }
+            self.output.pull_back(&self.jacobian, dsig_row, dh_row);
         }
         Ok(())
     }

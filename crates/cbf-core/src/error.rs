@@ -210,15 +210,21 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), Con
     }
 }
 
+/// Whether `v` is finite: `v - v == 0` holds exactly for finite `v` (a NaN or an infinity gives
+/// NaN), in two vector instructions where `is_finite` takes four.
+#[inline]
+#[allow(clippy::eq_op)] // `v - v` is the finiteness test, not a typo.
+pub(crate) fn is_finite(v: f64) -> bool {
+    v - v == 0.0
+}
+
 /// Index of the first NaN or infinite entry of `values`. The common all-finite case is one pass
 /// without early exit (so it vectorises); the index is searched for only when there is one.
 ///
-/// `v - v == 0` holds exactly for finite `v` (a NaN or an infinity gives NaN), in two vector
-/// instructions where `is_finite` takes four.
+/// The test is [`is_finite`].
 #[inline]
-#[allow(clippy::eq_op)] // `v - v` is the finiteness test, not a typo.
 pub(crate) fn first_non_finite(values: &[f64]) -> Option<usize> {
-    if values.iter().fold(true, |ok, &v| ok & (v - v == 0.0)) {
+    if values.iter().fold(true, |ok, &v| ok & is_finite(v)) {
         None
     } else {
         values.iter().position(|v| !v.is_finite())

@@ -2,7 +2,7 @@
 //!
 //! Robot outputs (an end-effector position, a point feature in a camera) are in the `robot` module.
 
-use crate::error::{check_finite, ConfigError, EvalError};
+use crate::error::{check_finite, is_finite, ConfigError, EvalError};
 use crate::system::ControlAffine;
 
 /// An output map `sigma = k(x)` of a system `S`, with its Jacobian.
@@ -26,6 +26,22 @@ pub trait Output<S: ?Sized> {
         sigma: &mut [f64],
         jacobian: &mut [f64],
     ) -> Result<(), EvalError>;
+    /// The chain rule for one barrier row: writes `dh/dx = dh/dsigma J` (length `n_x`) from
+    /// `dh/dsigma` (length `dim`) and the `jacobian` that [`Output::evaluate`] wrote at this state.
+    ///
+    /// The default is the dense product over the nonzero entries of `dh/dsigma` (starting from a
+    /// zero row). An output whose `J` has structure (a selection of state entries) may override it
+    /// with a faster computation that gives the same numbers, bit for bit.
+    fn pull_back(&self, jacobian: &[f64], dh_dsigma: &[f64], dh_dx: &mut [f64]) {
+        dh_dx.fill(0.0);
+        for (&c, j_row) in dh_dsigma.iter().zip(jacobian.chunks_exact(dh_dx.len())) {
+            if c != 0.0 {
+                for (d, &j) in dh_dx.iter_mut().zip(j_row) {
+                    *d += c * j;
+                }
+            }
+        }
+    }
 }
 
 /// `sigma = (x[i_0], x[i_1], ...)`: selected state entries (for example a joint's angle, or the
@@ -78,6 +94,26 @@ impl<S: ControlAffine + ?Sized> Output<S> for StateSelection {
             jacobian[k * n_x + i] = 1.0;
         }
         Ok(())
+    }
+    /// Row `k` of `J` is the unit vector at `indices[k]`, so `dh/dx` gathers `dh/dsigma` there:
+    /// `0.0 + c * 1.0 = c` at that entry and adding `c * 0.0 = +-0` elsewhere changes nothing. A
+    /// non-finite `c` takes the dense row product, which spreads it (`c * 0.0` is NaN) as the
+    /// default does.
+    fn pull_back(&self, jacobian: &[f64], dh_dsigma: &[f64], dh_dx: &mut [f64]) {
+        let n_x = dh_dx.len();
+        dh_dx.fill(0.0);
+        for (k, (&c, &i)) in dh_dsigma.iter().zip(&self.indices).enumerate() {
+            if c == 0.0 {
+                continue;
+            }
+            if is_finite(c) {
+                dh_dx[i] += c;
+            } else {
+                for (d, &j) in dh_dx.iter_mut().zip(&jacobian[k * n_x..(k + 1) * n_x]) {
+                    *d += c * j;
+                }
+            }
+        }
     }
 }
 
@@ -140,5 +176,51 @@ impl<S: ControlAffine + ?Sized> Output<S> for AffineOutput {
         }
         jacobian.copy_from_slice(&self.c);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::VelocityResolved;
+
+    /// The selection's gathered `dh/dx` equals the dense product `dh/dsigma J` over the nonzero
+    /// entries of `dh/dsigma` bit for bit, for zeros of both signs, repeated indices, infinities
+    /// and NaN.
+    #[test]
+    fn selection_pull_back_is_the_dense_product_bit_for_bit() {
+        let system = VelocityResolved::new(4);
+        let mut selection = StateSelection::new([2, 0, 2]);
+        selection.setup(&system).unwrap();
+        let x = [0.5, -1.0, 2.0, 3.0];
+        let (mut sigma, mut jacobian) = ([0.0; 3], [7.0; 12]);
+        selection
+            .evaluate(&system, &x, &mut sigma, &mut jacobian)
+            .unwrap();
+        let values = [0.0, -0.0, 1.5, -2.25, f64::INFINITY, f64::NAN];
+        for &c0 in &values {
+            for &c1 in &values {
+                for &c2 in &values {
+                    let dh_dsigma = [c0, c1, c2];
+                    let mut dense = [0.0; 4];
+                    for (&c, j_row) in dh_dsigma.iter().zip(jacobian.chunks_exact(4)) {
+                        if c != 0.0 {
+                            for (d, &j) in dense.iter_mut().zip(j_row) {
+                                *d += c * j;
+                            }
+                        }
+                    }
+                    let mut gathered = [9.0; 4];
+                    Output::<VelocityResolved>::pull_back(
+                        &selection,
+                        &jacobian,
+                        &dh_dsigma,
+                        &mut gathered,
+                    );
+                    let bits = |v: &[f64; 4]| v.map(f64::to_bits);
+                    assert_eq!(bits(&gathered), bits(&dense), "{dh_dsigma:?}");
+                }
+            }
+        }
     }
 }
