@@ -4,19 +4,18 @@
 /// `a . b` over the common length.
 #[inline]
 pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0_f64; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
+    let mut acc = [0.0_f64; 2];
+    let mut ca = a.chunks_exact(2);
+    let mut cb = b.chunks_exact(2);
     for (x, y) in (&mut ca).zip(&mut cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
     }
-    let mut tail = 0.0;
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        tail += x * y;
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    let tail = match (ca.remainder(), cb.remainder()) {
+        ([x], [y]) => x * y,
+        _ => 0.0,
+    };
+    (acc[0] + acc[1]) + tail
 }
 
 /// Whether `a` and `b` hold bit-identical numbers (no NaN semantics: a NaN equals the same NaN,
