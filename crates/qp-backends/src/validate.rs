@@ -141,17 +141,16 @@ fn check_matrix_cols(what: &'static str, got: usize, n: usize) -> Result<(), QpE
 
 /// True when every entry is finite: one branch-free pass (`v * 0.0` is NaN unless `v` is finite).
 pub(crate) fn all_finite(values: &[f64]) -> bool {
-    let mut acc = [0.0_f64; 4];
-    let mut chunks = values.chunks_exact(4);
-    for c in &mut chunks {
-        for k in 0..4 {
-            acc[k] += c[k] * 0.0;
-        }
+    let mut acc = [0.0_f64; 2];
+    let mut pairs = values.chunks_exact(2);
+    for c in &mut pairs {
+        acc[0] += c[0] * 0.0;
+        acc[1] += c[1] * 0.0;
     }
-    for &v in chunks.remainder() {
+    for &v in pairs.remainder() {
         acc[0] += v * 0.0;
     }
-    (acc[0] + acc[1] + acc[2] + acc[3]) == 0.0
+    (acc[0] + acc[1]) == 0.0
 }
 
 fn check_finite_vector(what: &'static str, values: &[f64]) -> Result<(), QpError> {
