@@ -50,6 +50,14 @@ impl cbf_core::Target for Target {
         self.value_at(t, position);
         self.rate_at(t, velocity);
     }
+    /// A finite constant is read in place; a non-finite one goes through
+    /// [`at`](cbf_core::Target::at), whose check names it ("tracking target").
+    fn constant(&self) -> Option<&[f64]> {
+        match self {
+            Target::Constant(v) if v.iter().all(|x| x.is_finite()) => Some(v),
+            _ => None,
+        }
+    }
 }
 
 /// Builds the controller of `scenario` with the overrides of `options`.
@@ -294,5 +302,30 @@ pub fn insertion_word(insertion: InsertionSpec) -> &'static str {
     match insertion {
         InsertionSpec::Paper => "paper",
         InsertionSpec::Inert => "inert",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A finite constant target is read in place, with the same value `at` writes; a moving or a
+    /// non-finite one is not (the latter is then reported by the tracking barrier's check).
+    #[test]
+    fn only_finite_constant_targets_are_read_in_place() {
+        let constant = Target::Constant(vec![0.4, -0.1, 0.6]);
+        let (mut position, mut velocity) = ([9.0; 3], [9.0; 3]);
+        cbf_core::Target::at(&constant, 3.0, &mut position, &mut velocity);
+        assert_eq!(cbf_core::Target::constant(&constant), Some(&position[..]));
+        assert_eq!(velocity, [0.0; 3]);
+        let ramp = Target::Ramp {
+            from: vec![0.0],
+            to: vec![1.0],
+            t0: 0.0,
+            t1: 1.0,
+        };
+        assert_eq!(cbf_core::Target::constant(&ramp), None);
+        let bad = Target::Constant(vec![0.0, f64::NAN]);
+        assert_eq!(cbf_core::Target::constant(&bad), None);
     }
 }
