@@ -217,6 +217,19 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                 }
             }
         }
+        let mut row_places = Vec::with_capacity(n_rows);
+        for lay in &layout {
+            let bounds = match lay.placement {
+                Placement::Bounds { first_bound } => {
+                    Some(&bound_rows[first_bound..first_bound + lay.rows.len()])
+                }
+                Placement::Dense { .. } => None,
+            };
+            row_places.extend((0..lay.rows.len()).map(|r| RowPlace {
+                soft: lay.soft,
+                bound_input: bounds.map(|b| b[r].1),
+            }));
+        }
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
         Ok(Controller {
@@ -228,6 +241,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             names: self.names,
             tasks: self.tasks,
             layout,
+            row_places,
             bound_rows,
             n_x,
             n_u,
@@ -283,6 +297,16 @@ enum Placement {
     Bounds { first_bound: usize },
 }
 
+/// How one row enters the QP (for the passes over all rows).
+#[derive(Debug, Clone, Copy)]
+struct RowPlace {
+    /// The slack of its task (soft tasks).
+    soft: Option<usize>,
+    /// The input it bounds (single-variable safety rows passed as bounds), else `None` (a row
+    /// of `G`).
+    bound_input: Option<usize>,
+}
+
 #[derive(Debug, Clone)]
 struct TaskLayout {
     /// The task's rows in the controller's row buffers.
@@ -330,6 +354,8 @@ pub struct Controller<S, Q, P> {
     names: Vec<String>,
     tasks: Vec<Box<dyn Task<S>>>,
     layout: Vec<TaskLayout>,
+    /// Per row, in the order of the row buffers.
+    row_places: Vec<RowPlace>,
     /// `(row, input index)` of every row passed as a bound.
     bound_rows: Vec<(usize, usize)>,
     n_x: usize,
@@ -553,27 +579,23 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     fn fill_qp(&mut self) -> Result<(), FallbackReason> {
         let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
         let inert = self.insertion == InsertionForm::Inert;
-        for lay in &self.layout {
-            let Placement::Dense { first_qp_row } = lay.placement else {
-                continue;
-            };
-            let rows = lay.rows.clone();
-            let qp_rows = first_qp_row..first_qp_row + rows.len();
-            let g = &mut self.g[qp_rows.start * n_z..qp_rows.end * n_z];
-            let a = &self.a[rows.start * n_u..rows.end * n_u];
-            let b = &self.b[rows];
-            let (rho, scale) = row_gains(&self.rho, lay.soft, inert);
-            for (((g_row, a_row), &b), h) in g
+        // The rows of G, in row order (the QP's general rows are the rows not passed as bounds).
+        let dense_rows = self
+            .row_places
+            .iter()
+            .zip(self.a.chunks_exact(n_u))
+            .zip(&self.b)
+            .filter(|((place, _), _)| place.bound_input.is_none());
+        for (((place, a), &b), (g, h)) in dense_rows.zip(
+            self.g
                 .chunks_exact_mut(n_z)
-                .zip(a.chunks_exact(n_u))
-                .zip(b)
-                .zip(&mut self.h_qp[qp_rows])
-            {
-                for (gz, &a) in g_row[..n_u].iter_mut().zip(a_row) {
-                    *gz = -scale * a;
-                }
-                *h = -rho * b;
+                .zip(&mut self.h_qp[..self.n_dense]),
+        ) {
+            let (rho, scale) = row_gains(&self.rho, place.soft, inert);
+            for (gz, &a) in g[..n_u].iter_mut().zip(a) {
+                *gz = -scale * a;
             }
+            *h = -rho * b;
         }
         for row in 0..self.n_k {
             let qp_row = self.n_dense + row;
@@ -635,43 +657,37 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.warm_valid = false;
     }
 
-    /// Fills the row diagnostics from `u` and `delta`.
+    /// Fills the row diagnostics from `u` and `delta`, in one pass over all rows.
     fn finish(&mut self, outcome: StepOutcome, iterations: u32, solve_time: Duration) -> StepInfo {
         let inert = self.insertion == InsertionForm::Inert;
-        let n_u = self.n_u;
-        for lay in &self.layout {
-            let rows = lay.rows.clone();
-            let row_value = &mut self.row_value[rows.clone()];
-            let active = &mut self.active[rows.clone()];
-            let b = &self.b[rows.clone()];
-            if let Placement::Bounds { first_bound } = lay.placement {
-                // Safety rows whose only nonzero coefficient is a_rj (the one the QP sees as a
-                // bound): a . u = a_rj u_j, the QP row reads a_rj u_j >= b.
-                let bounds = &self.bound_rows[first_bound..first_bound + rows.len()];
-                for (((&(r, j), &b), value), active) in
-                    bounds.iter().zip(b).zip(row_value).zip(active)
-                {
-                    let c = self.a[r * n_u + j];
-                    let margin = c * self.u[j] - b;
-                    *value = margin;
-                    *active = margin <= ACTIVE_TOLERANCE * (1.0 + b.abs()) && c != 0.0;
-                }
+        let u = &self.u[..];
+        for ((((place, a), &b), value), active) in self
+            .row_places
+            .iter()
+            .zip(self.a.chunks_exact(self.n_u))
+            .zip(&self.b)
+            .zip(&mut self.row_value)
+            .zip(&mut self.active)
+        {
+            if let Some(j) = place.bound_input {
+                // A safety row whose only nonzero coefficient is a_j (the one the QP sees as a
+                // bound): a . u = a_j u_j, the QP row reads a_j u_j >= b.
+                let c = a[j];
+                let margin = c * u[j] - b;
+                *value = margin;
+                *active = margin <= ACTIVE_TOLERANCE * (1.0 + b.abs()) && c != 0.0;
                 continue;
             }
-            let delta = lay.soft.map_or(0.0, |s| self.delta[s]);
-            let a = &self.a[rows.start * n_u..rows.end * n_u];
-            let (rho, scale) = row_gains(&self.rho, lay.soft, inert);
-            for (((a, &b), value), active) in a.chunks_exact(n_u).zip(b).zip(row_value).zip(active)
-            {
-                let au: f64 = a.iter().zip(&self.u).map(|(a, u)| a * u).sum();
-                *value = au - b;
-                let rhs = if lay.soft.is_some() { rho * b } else { b };
-                // Binding, and constraining u: a row that reads `delta >= 0` (degenerate, or Inert
-                // at rho = 0) holding with equality has no effect and is not reported active.
-                let margin = scale * au + delta - rhs;
-                let binding = margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
-                *active = binding && scale != 0.0 && a.iter().any(|&a| a != 0.0);
-            }
+            let delta = place.soft.map_or(0.0, |s| self.delta[s]);
+            let (rho, scale) = row_gains(&self.rho, place.soft, inert);
+            let au: f64 = a.iter().zip(u).map(|(a, u)| a * u).sum();
+            *value = au - b;
+            let rhs = if place.soft.is_some() { rho * b } else { b };
+            // Binding, and constraining u: a row that reads `delta >= 0` (degenerate, or Inert
+            // at rho = 0) holding with equality has no effect and is not reported active.
+            let margin = scale * au + delta - rhs;
+            let binding = margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
+            *active = binding && scale != 0.0 && a.iter().any(|&a| a != 0.0);
         }
         StepInfo {
             outcome,
