@@ -102,6 +102,8 @@ pub(super) struct Constraints {
     /// Constraint ids of each variable's lower and upper bound, if finite.
     lower_id: Vec<Option<usize>>,
     upper_id: Vec<Option<usize>>,
+    /// Whether every row of `G` is in the list, row `i` as constraint `n_eq + i`.
+    all_ineq_listed: bool,
     /// Whether any entry of `lower_id`, `upper_id` is `Some`.
     any_lower: bool,
     any_upper: bool,
@@ -125,6 +127,7 @@ impl Constraints {
             ineq_id: vec![None; m_ineq],
             lower_id: vec![None; n],
             upper_id: vec![None; n],
+            all_ineq_listed: false,
             any_lower: false,
             any_upper: false,
         }
@@ -263,6 +266,9 @@ impl Constraints {
                 }
             }
         }
+        let n_eq = self.n_eq;
+        self.all_ineq_listed =
+            (self.ineq_id.iter().enumerate()).all(|(i, &id)| id == Some(n_eq + i));
         self.any_lower = self.lower_id.iter().any(Option::is_some);
         self.any_upper = self.upper_id.iter().any(Option::is_some);
         self.list_valid = true;
@@ -292,6 +298,18 @@ impl Constraints {
                 None => {}
             }
         }
+        if self.all_ineq_listed {
+            // Every row of G is in the list, in order (the common case): one pass over a run of
+            // the list; a row switched off (`h = +inf`) needs a rebuild.
+            if !qp.h.iter().fold(true, |ok, &h| ok & (h < f64::INFINITY)) {
+                return None;
+            }
+            let ineq = &mut self.list[self.n_eq..self.n_eq + qp.h.len()];
+            for (c, &h) in ineq.iter_mut().zip(qp.h) {
+                c.rhs = -h * c.scale;
+            }
+            return self.refresh_bound_rhs(qp);
+        }
         for (i, &h) in qp.h.iter().enumerate() {
             match self.ineq_id[i] {
                 Some(_) if h == f64::INFINITY => return None,
@@ -308,6 +326,11 @@ impl Constraints {
                 }
             }
         }
+        self.refresh_bound_rhs(qp)
+    }
+
+    /// The bounds' part of [`Constraints::refresh_rhs`].
+    fn refresh_bound_rhs(&mut self, qp: &QpRef<'_>) -> Option<Built> {
         refresh_bounds(&mut self.list, &self.lower_id, self.any_lower, qp.lb, 1.0)?;
         refresh_bounds(&mut self.list, &self.upper_id, self.any_upper, qp.ub, -1.0)?;
         Some(Built::Ready)
