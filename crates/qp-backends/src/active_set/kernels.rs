@@ -19,23 +19,16 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Whether `a` and `b` hold bit-identical numbers (no NaN semantics: a NaN equals the same NaN,
-/// `0.0` differs from `-0.0`). Compared as `u64` words: short slices (a row) in an inline
-/// branch-free loop, longer ones (a whole `P`) by the platform's `memcmp`, to which the standard
-/// library hands `[u64]` equality and which is several times faster at those lengths.
+/// `0.0` differs from `-0.0`). Compared as `u64` words by the platform's `memcmp`, to which the
+/// standard library hands `[u64]` equality: already at the length of one row (n ~ 10) it costs
+/// less than half an inline loop's instructions.
 #[inline]
 pub(super) fn bits_equal(a: &[f64], b: &[f64]) -> bool {
     let (a, b) = (
         bytemuck::cast_slice::<f64, u64>(a),
         bytemuck::cast_slice::<f64, u64>(b),
     );
-    if a.len() != b.len() {
-        return false;
-    }
-    if a.len() <= 16 {
-        a.iter().zip(b).fold(0, |acc, (x, y)| acc | (x ^ y)) == 0
-    } else {
-        a == b
-    }
+    a == b
 }
 
 /// `y += alpha * x`.
