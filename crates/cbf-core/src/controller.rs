@@ -230,6 +230,9 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                 bound_input: bounds.map(|b| b[r].1),
             }));
         }
+        let dense_rows = (0..n_rows)
+            .filter(|&r| row_places[r].bound_input.is_none())
+            .collect();
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
         Ok(Controller {
@@ -242,6 +245,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             tasks: self.tasks,
             layout,
             row_places,
+            dense_rows,
             bound_rows,
             n_x,
             n_u,
@@ -356,6 +360,8 @@ pub struct Controller<S, Q, P> {
     layout: Vec<TaskLayout>,
     /// Per row, in the order of the row buffers.
     row_places: Vec<RowPlace>,
+    /// The row behind each row of `G` (the rows not passed as bounds), in order.
+    dense_rows: Vec<usize>,
     /// `(row, input index)` of every row passed as a bound.
     bound_rows: Vec<(usize, usize)>,
     n_x: usize,
@@ -579,23 +585,18 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     fn fill_qp(&mut self) -> Result<(), FallbackReason> {
         let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
         let inert = self.insertion == InsertionForm::Inert;
-        // The rows of G, in row order (the QP's general rows are the rows not passed as bounds).
-        let dense_rows = self
-            .row_places
+        // The rows of G: the rows not passed as bounds, in row order.
+        for ((&r, g), h) in self
+            .dense_rows
             .iter()
-            .zip(self.a.chunks_exact(n_u))
-            .zip(&self.b)
-            .filter(|((place, _), _)| place.bound_input.is_none());
-        for (((place, a), &b), (g, h)) in dense_rows.zip(
-            self.g
-                .chunks_exact_mut(n_z)
-                .zip(&mut self.h_qp[..self.n_dense]),
-        ) {
-            let (rho, scale) = row_gains(&self.rho, place.soft, inert);
-            for (gz, &a) in g[..n_u].iter_mut().zip(a) {
+            .zip(self.g.chunks_exact_mut(n_z))
+            .zip(&mut self.h_qp)
+        {
+            let (rho, scale) = row_gains(&self.rho, self.row_places[r].soft, inert);
+            for (gz, &a) in g[..n_u].iter_mut().zip(&self.a[r * n_u..(r + 1) * n_u]) {
                 *gz = -scale * a;
             }
-            *h = -rho * b;
+            *h = -rho * self.b[r];
         }
         for row in 0..self.n_k {
             let qp_row = self.n_dense + row;
