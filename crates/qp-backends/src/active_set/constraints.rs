@@ -467,13 +467,11 @@ fn refresh_bounds(
 /// `f64::MIN_POSITIVE` (subnormal) count as zero: they carry no usable direction. `None` when an
 /// entry is NaN or infinite (`dst` is then left unspecified).
 fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> Option<RowNorm> {
-    // One branch-free pass: count and last index of the usable (normal, non-subnormal) entries,
-    // and the sum of squares (a subnormal's square is 0).
-    let (mut nonzeros, mut last, mut sum_sq) = (0_usize, 0_usize, 0.0_f64);
-    for (j, &v) in row.iter().enumerate() {
-        let usable = v.abs() >= f64::MIN_POSITIVE;
-        nonzeros += usize::from(usable);
-        last = if usable { j } else { last };
+    // One branch-free pass: the count of usable (normal, non-subnormal) entries and the sum of
+    // squares (a subnormal's square is 0).
+    let (mut nonzeros, mut sum_sq) = (0_usize, 0.0_f64);
+    for &v in row {
+        nonzeros += usize::from(v.abs() >= f64::MIN_POSITIVE);
         sum_sq += v * v;
     }
     // A NaN or infinite entry makes the sum NaN or infinite (so may an overflow of finite ones).
@@ -483,11 +481,15 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> Option<RowNorm> {
     match nonzeros {
         0 => return Some(RowNorm::Zero),
         1 => {
+            // The one usable entry (found, as `nonzeros == 1`).
+            let last = (row.iter())
+                .rposition(|v| v.abs() >= f64::MIN_POSITIVE)
+                .unwrap_or(0);
             return Some(RowNorm::Unit {
                 index: last,
                 sign: row[last].signum(),
                 scale: 1.0 / row[last].abs(),
-            })
+            });
         }
         _ => {}
     }
