@@ -133,14 +133,16 @@ impl Hessian {
     }
 
     /// The cost `1/2 x'Px + q'x` for the cached `P`: `O(n)` when it is diagonal, else `None`
-    /// (the caller then evaluates it on the full matrix).
-    pub(super) fn diagonal_objective(&self, q: &[f64], x: &[f64]) -> Option<f64> {
+    /// (the caller then evaluates it on the full matrix). `q_is_zero` skips `q'x`.
+    pub(super) fn diagonal_objective(&self, q: &[f64], q_is_zero: bool, x: &[f64]) -> Option<f64> {
         self.diagonal.then(|| {
-            x.iter()
-                .zip(q)
+            let quadratic: f64 = x
+                .iter()
                 .zip(&self.p_diag)
-                .map(|((&xi, &qi), &pii)| xi * (0.5 * pii * xi + qi))
-                .sum()
+                .map(|(&xi, &pii)| pii * xi * xi)
+                .sum();
+            let linear = if q_is_zero { 0.0 } else { dot(q, x) };
+            0.5 * quadratic + linear
         })
     }
 

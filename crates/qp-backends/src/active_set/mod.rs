@@ -508,7 +508,7 @@ impl QpSolver for ActiveSetSolver {
             iterations,
             objective: self
                 .hessian
-                .diagonal_objective(qp.q, &out.x)
+                .diagonal_objective(qp.q, self.x0_is_zero, &out.x)
                 .unwrap_or_else(|| qp.objective(&out.x)),
         })
     }
