@@ -428,24 +428,41 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     source,
                 })?;
         }
-        // The tasks' values checked finite in three passes over all rows; only when one fails are
-        // they checked task by task, so that the error names the first bad task and field.
+        // The tasks' values checked finite in three passes over all rows and, once every row is
+        // formed, the right-hand sides in one; only when a value fails is each task checked
+        // before its rows are formed, so that the error names the first bad task and field.
         let dh_dx = if self.kinematic { &self.a } else { &self.dh_dx };
         let all_finite = first_non_finite(&self.h).is_none()
             && first_non_finite(&self.dh_dt).is_none()
             && first_non_finite(dh_dx).is_none();
-        for i in 0..self.tasks.len() {
-            let checked = if all_finite {
-                Ok(())
-            } else {
-                self.check_task_values(i)
-            };
-            checked
-                .and_then(|()| self.form_rows(i))
-                .map_err(|source| StepError::Task {
+        if all_finite {
+            for i in 0..self.tasks.len() {
+                self.form_rows(i);
+            }
+            if let Some(row) = first_non_finite(&self.b) {
+                // The task holding the row (the layout covers the rows in order).
+                let i = self.layout.partition_point(|lay| lay.rows.end <= row);
+                return Err(StepError::Task {
                     task: self.names[i].clone(),
-                    source,
-                })?;
+                    source: rhs_error(row, self.b[row]),
+                });
+            }
+        } else {
+            for i in 0..self.tasks.len() {
+                self.check_task_values(i)
+                    .and_then(|()| {
+                        self.form_rows(i);
+                        let rows = self.layout[i].rows.clone();
+                        match first_non_finite(&self.b[rows.clone()]) {
+                            Some(r) => Err(rhs_error(rows.start + r, self.b[rows.start + r])),
+                            None => Ok(()),
+                        }
+                    })
+                    .map_err(|source| StepError::Task {
+                        task: self.names[i].clone(),
+                        source,
+                    })?;
+            }
         }
         if let Err(reason) = self.fill_qp() {
             self.fallback(x);
@@ -544,20 +561,21 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
     }
 
-    /// Forms task `i`'s rows `a_r`, `b_r` from its checked values.
-    fn form_rows(&mut self, i: usize) -> Result<(), EvalError> {
+    /// Forms task `i`'s rows `a_r`, `b_r = -(dh/dt + dh/dx f + gamma(h))` from its checked values
+    /// (`b` is checked finite by the caller).
+    fn form_rows(&mut self, i: usize) {
         let rows = self.layout[i].rows.clone();
         let (n_x, n_u) = (self.n_x, self.n_u);
         let (h, dh_dt) = (&self.h[rows.clone()], &self.dh_dt[rows.clone()]);
-        let a = &mut self.a[rows.start * n_u..rows.end * n_u];
         let b = &mut self.b[rows.clone()];
         let gamma = self.tasks[i].class_k();
         if self.kinematic {
-            for (r, (b, (&h, &dh_dt))) in b.iter_mut().zip(h.iter().zip(dh_dt)).enumerate() {
+            for (b, (&h, &dh_dt)) in b.iter_mut().zip(h.iter().zip(dh_dt)) {
                 // f = 0: the drift term dh/dx f is 0.0 (added so b matches the general path).
-                *b = row_rhs(rows.start + r, dh_dt, 0.0, gamma.eval(h))?;
+                *b = -(dh_dt + 0.0 + gamma.eval(h));
             }
         } else {
+            let a = &mut self.a[rows.start * n_u..rows.end * n_u];
             let dh_dx = &self.dh_dx[rows.start * n_x..rows.end * n_x];
             for (r, (dh, a)) in dh_dx
                 .chunks_exact(n_x)
@@ -575,10 +593,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                         }
                     }
                 }
-                b[r] = row_rhs(rows.start + r, dh_dt[r], drift, gamma.eval(h[r]))?;
+                b[r] = -(dh_dt[r] + drift + gamma.eval(h[r]));
             }
         }
-        Ok(())
     }
 
     /// Writes `G`, `h`, `lb`, `ub` from the rows. Fails when the safety bounds contradict each other.
@@ -790,19 +807,12 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     }
 }
 
-/// A row's right-hand side `b = -(dh/dt + dh/dx f + gamma(h))` (row `index` of the controller's
-/// rows), which must be finite.
-#[inline]
-fn row_rhs(index: usize, dh_dt: f64, drift: f64, gamma_h: f64) -> Result<f64, EvalError> {
-    let b = -(dh_dt + drift + gamma_h);
-    if b.is_finite() {
-        Ok(b)
-    } else {
-        Err(EvalError::NonFinite {
-            what: "row right-hand side b",
-            index,
-            value: b,
-        })
+/// The error for a right-hand side `b` that is not finite (`row` of the controller's rows).
+fn rhs_error(row: usize, value: f64) -> EvalError {
+    EvalError::NonFinite {
+        what: "row right-hand side b",
+        index: row,
+        value,
     }
 }
 

@@ -423,3 +423,37 @@ fn non_finite_task_values_name_the_first_bad_task_and_field() {
         assert!(ctl.u().iter().all(|v| v.is_finite()));
     }
 }
+
+/// A right-hand side `b = -(dh/dt + gamma(h))` that overflows (finite `h = 1e200`, cubic `gamma`)
+/// names its task and its row among the controller's rows (row 0 is the first task's), also when a
+/// later task's values are not finite.
+#[test]
+fn an_overflowing_right_hand_side_names_its_task_and_row() {
+    for later_poisoned in [false, true] {
+        let huge = CbfTask::safety(
+            StateSelection::new([0, 1]),
+            BoxSet::new([-1e100, -1e100], [1e100, 1e100], 1.0).unwrap(),
+            ClassK::cubic(1.0).unwrap(),
+        );
+        let mut builder = ControllerBuilder::new(VelocityResolved::new(2))
+            .task("reach", track(&[0], &[1.0], 1.0, 1.0))
+            .task("huge", huge);
+        if later_poisoned {
+            let poisoned = Poisoned {
+                field: "h",
+                gamma: ClassK::default(),
+            };
+            builder = builder.task("later", poisoned);
+        }
+        let mut ctl = builder
+            .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+            .unwrap();
+        let err = ctl.step(&[0.0, 0.0], 2.0).unwrap_err();
+        assert!(
+            matches!(err, StepError::Task { ref task, source: EvalError::NonFinite { what: "row right-hand side b", index: 1, value } }
+                if task == "huge" && value == f64::NEG_INFINITY),
+            "{err:?}"
+        );
+        assert!(ctl.u().iter().all(|v| v.is_finite()));
+    }
+}
