@@ -154,9 +154,11 @@ impl GuessCheck {
         self.factor_ids.truncate(valid);
         self.factor_stamps.truncate(valid);
         for (j, &id) in ids.iter().enumerate().skip(valid) {
-            let v = &mut self.v[j * n..(j + 1) * n];
-            hessian.j0t_times(cons.normal(id), v);
-            hessian.j0_times(v, &mut self.x_dir[j * n..(j + 1) * n]);
+            let (v, x_dir) = (
+                &mut self.v[j * n..(j + 1) * n],
+                &mut self.x_dir[j * n..(j + 1) * n],
+            );
+            hessian.j0t_and_back(cons.normal(id), v, x_dir);
         }
         // Rows `valid..k` of the Cholesky factor of the Gram matrix V'V (row-major lower triangle).
         for (i, &id) in ids.iter().enumerate().skip(valid) {

@@ -118,6 +118,23 @@ impl Hessian {
         }
     }
 
+    /// `v = J0' n` and `x = J0 v` (`= P^{-1} n`) for the normal `n`: one pass for a dense normal
+    /// under a diagonal `P`.
+    pub(super) fn j0t_and_back(&self, normal: Normal<'_>, v: &mut [f64], x: &mut [f64]) {
+        match normal {
+            Normal::Dense(row) if self.diagonal => {
+                for (((vc, xc), &r), &jc) in v.iter_mut().zip(x).zip(row).zip(&self.j0_diag) {
+                    *vc = jc * r;
+                    *xc = jc * *vc;
+                }
+            }
+            _ => {
+                self.j0t_times(normal, v);
+                self.j0_times(v, x);
+            }
+        }
+    }
+
     /// `out = J0 w` (`J0` upper triangular, diagonal for a diagonal `P`).
     pub(super) fn j0_times(&self, w: &[f64], out: &mut [f64]) {
         if self.diagonal {
