@@ -281,6 +281,12 @@ impl Constraints {
         self.list[id].stamp
     }
 
+    /// The list's epoch: it changes whenever a stamp does, so while it is equal every constraint
+    /// keeps its normal and its stamp.
+    pub(super) fn epoch(&self) -> u64 {
+        self.epoch
+    }
+
     /// The list's layout: it changes whenever the list is rebuilt, so while it is equal every
     /// constraint id names the same row or bound.
     pub(super) fn layout(&self) -> u64 {

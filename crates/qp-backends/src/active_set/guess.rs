@@ -44,6 +44,9 @@ pub(super) struct GuessCheck {
     factor_ids: Vec<usize>,
     factor_stamps: Vec<u64>,
     factor_hessian: Option<u64>,
+    /// The constraint list's epoch when `factor_ids` were last all valid: while it is unchanged,
+    /// so are their stamps.
+    factor_epoch: Option<u64>,
 }
 
 /// What [`GuessCheck::try_solve`] needs besides the scratch.
@@ -70,6 +73,7 @@ impl GuessCheck {
             factor_ids: Vec::with_capacity(n),
             factor_stamps: Vec::with_capacity(n),
             factor_hessian: None,
+            factor_epoch: None,
         }
     }
 
@@ -140,7 +144,12 @@ impl GuessCheck {
             self.factor_ids.clear();
             self.factor_stamps.clear();
             self.factor_hessian = Some(hessian.epoch());
+            self.factor_epoch = None;
         }
+        if self.factor_epoch == Some(cons.epoch()) && self.factor_ids.get(..k) == Some(ids) {
+            return true;
+        }
+        self.factor_epoch = None;
         let valid = self
             .factor_ids
             .iter()
@@ -149,6 +158,7 @@ impl GuessCheck {
             .take_while(|((&fid, &stamp), &id)| fid == id && stamp == cons.stamp(id))
             .count();
         if valid == k {
+            self.factor_epoch = Some(cons.epoch());
             return true;
         }
         self.factor_ids.truncate(valid);
@@ -180,6 +190,7 @@ impl GuessCheck {
             self.factor_ids.push(id);
             self.factor_stamps.push(cons.stamp(id));
         }
+        self.factor_epoch = Some(cons.epoch());
         true
     }
 }

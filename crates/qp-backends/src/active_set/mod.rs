@@ -168,6 +168,11 @@ pub struct ActiveSetSolver {
     /// list has the layout `warm_layout` (`None` after [`WarmStart::warm_start_from`]).
     warm_ids: Vec<usize>,
     warm_layout: Option<u64>,
+    /// The constraint list's epoch at which `warm_ids` were in stamp order (they came from an
+    /// accepted guess); while it is unchanged, so are the stamps and the order.
+    warm_sorted_at: Option<u64>,
+    /// The same for `active` in the current solve.
+    active_sorted_at: Option<u64>,
     warm_pending: bool,
 }
 
@@ -213,7 +218,8 @@ impl ActiveSetSolver {
     fn try_guess(&mut self) -> bool {
         self.guess_ids.clear();
         self.guess_ids.extend(0..self.cons.n_eq());
-        if self.warm_layout == Some(self.cons.layout()) {
+        let from_warm_ids = self.warm_layout == Some(self.cons.layout());
+        if from_warm_ids {
             self.guess_ids.extend_from_slice(&self.warm_ids);
         } else {
             for i in 0..self.dims.m_ineq {
@@ -233,7 +239,9 @@ impl ActiveSetSolver {
         // Least recently changed normals first (equalities stay in front): the factor of the
         // leading rows that did not change since the last solve is reused (module `guess`).
         let cons = &self.cons;
-        sort_by_key_small(&mut self.guess_ids[cons.n_eq()..], |id| cons.stamp(id));
+        if !(from_warm_ids && self.warm_sorted_at == Some(cons.epoch())) {
+            sort_by_key_small(&mut self.guess_ids[cons.n_eq()..], |id| cons.stamp(id));
+        }
         for &id in &self.guess_ids {
             self.preferred[id] = true;
         }
@@ -259,6 +267,7 @@ impl ActiveSetSolver {
             self.active.clear();
             self.active.extend_from_slice(&self.guess_ids);
             self.n_eq_active = self.cons.n_eq();
+            self.active_sorted_at = Some(self.cons.epoch());
         }
         ok
     }
@@ -359,6 +368,7 @@ impl ActiveSetSolver {
         self.active.clear();
         self.lambda.clear();
         self.n_eq_active = 0;
+        self.active_sorted_at = None;
         self.preferred.fill(false);
         if let Built::ZeroRowViolated(_) = self.cons.build(qp, self.settings.primal_tol) {
             self.x.copy_from_slice(&self.x0);
@@ -459,6 +469,8 @@ impl QpSolver for ActiveSetSolver {
             warm_box: vec![BoundState::Free; n],
             warm_ids: Vec::with_capacity(n),
             warm_layout: None,
+            warm_sorted_at: None,
+            active_sorted_at: None,
             warm_pending: false,
         })
     }
@@ -499,6 +511,7 @@ impl QpSolver for ActiveSetSolver {
             self.warm_ids
                 .extend_from_slice(&self.active[self.n_eq_active..]);
             self.warm_layout = Some(self.cons.layout());
+            self.warm_sorted_at = self.active_sorted_at;
             self.warm_pending = true;
         } else {
             self.warm_pending = false;
