@@ -307,14 +307,17 @@ impl Constraints {
         if self.all_ineq_listed {
             // Every row of G is in the list, in order (the common case): one pass over a run of
             // the list; a row switched off (`h = +inf`) needs a rebuild.
-            if !qp.h.iter().fold(true, |ok, &h| ok & (h < f64::INFINITY)) {
-                return None;
-            }
             let ineq = &mut self.list[self.n_eq..self.n_eq + qp.h.len()];
+            let mut all_finite = true;
             for (c, &h) in ineq.iter_mut().zip(qp.h) {
                 c.rhs = -h * c.scale;
+                all_finite &= h < f64::INFINITY;
             }
-            return self.refresh_bound_rhs(qp);
+            return if all_finite {
+                self.refresh_bound_rhs(qp)
+            } else {
+                None
+            };
         }
         for (i, &h) in qp.h.iter().enumerate() {
             match self.ineq_id[i] {
