@@ -152,12 +152,7 @@ impl Output<RobotSystem> for FramePosition {
         let pose = cache.pose(&self.frame)?;
         sigma.copy_from_slice(pose.translation.vector.as_slice());
         cache.jacobian(&self.frame, &mut self.jacobian)?;
-        let n = self.jacobian.ncols();
-        for r in 0..3 {
-            for (j, out) in jacobian[r * n..(r + 1) * n].iter_mut().enumerate() {
-                *out = self.jacobian[(r, j)];
-            }
-        }
+        leading_rows::<3>(self.jacobian.as_slice(), 6, jacobian);
         Ok(())
     }
 }
@@ -207,12 +202,18 @@ impl Output<RobotSystem> for PointFeature {
             .camera
             .image_jacobian(cache, &self.point, &mut self.jacobian)?;
         sigma.copy_from_slice(projection.normalized.as_slice());
-        let n = self.jacobian.ncols();
-        for r in 0..2 {
-            for (j, out) in jacobian[r * n..(r + 1) * n].iter_mut().enumerate() {
-                *out = self.jacobian[(r, j)];
-            }
-        }
+        leading_rows::<2>(self.jacobian.as_slice(), 2, jacobian);
         Ok(())
+    }
+}
+
+/// Copies the leading `R` rows of a column-major matrix with `column_len` rows (`columns`, column
+/// after column, as nalgebra stores it) into `out`, row-major `R x n`.
+fn leading_rows<const R: usize>(columns: &[f64], column_len: usize, out: &mut [f64]) {
+    let n = out.len() / R;
+    for (j, column) in columns.chunks_exact(column_len).enumerate() {
+        for (r, &value) in column[..R].iter().enumerate() {
+            out[r * n + j] = value;
+        }
     }
 }
