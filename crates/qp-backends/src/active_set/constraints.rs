@@ -398,17 +398,18 @@ impl Constraints {
         self.normal(id).dot(x) - self.list[id].rhs
     }
 
-    /// Whether `x` satisfies every constraint within `tol * (1 + |b|)`, and those marked in
-    /// `equal` (indexed by id) also with equality to that tolerance.
-    pub(super) fn all_hold(&self, x: &[f64], tol: f64, equal: &[bool]) -> bool {
+    /// Whether `x` satisfies every constraint within `tol * (1 + |b|)`, except those marked in
+    /// `skip` (indexed by id; checked by the caller).
+    pub(super) fn all_hold(&self, x: &[f64], tol: f64, skip: &[bool]) -> bool {
         let n = self.n;
-        self.list.iter().zip(equal).all(|(c, &equal)| {
-            let value = match c.shape {
-                Shape::Dense { offset } => dot(&self.rows[offset..offset + n], x),
-                Shape::Unit { index, sign } => sign * x[index],
-            };
-            let (slack, allowed) = (value - c.rhs, tol * (1.0 + c.rhs.abs()));
-            slack >= -allowed && (!equal || slack <= allowed)
+        self.list.iter().zip(skip).all(|(c, &skip)| {
+            skip || {
+                let value = match c.shape {
+                    Shape::Dense { offset } => dot(&self.rows[offset..offset + n], x),
+                    Shape::Unit { index, sign } => sign * x[index],
+                };
+                value - c.rhs >= -tol * (1.0 + c.rhs.abs())
+            }
         })
     }
 

@@ -10,7 +10,9 @@
 //! If `V'V` is safely positive definite, every multiplier of an inequality is `>= -dual_tol`, the
 //! rows of `W` hold to the primal tolerance and no other row is violated, then `x` is the optimum
 //! (the KKT conditions hold) and the solve is over: `O(k^2 n)` work for `k` rows, no Givens
-//! rotations. Otherwise nothing is kept and the dual method runs from scratch (preferring the
+//! rotations. The rows of `W` are checked without products with `x`: as `N' J0 = V'`, their
+//! slacks are `N' x - b_W = (V'V) lambda - (b_W - N' x0)`, the residual of the `k x k` system
+//! (`O(k^2)`); the caller checks the other rows ([`Constraints::all_hold`]). Otherwise nothing is kept and the dual method runs from scratch (preferring the
 //! rows of `W` when it picks the next violated row), so a wrong guess costs time, never accuracy.
 //!
 //! `V`, `X = J0 V` and the Cholesky factor `C` of `V'V` depend only on the normals and on `P`, and
@@ -37,8 +39,12 @@ pub(super) struct GuessCheck {
     v: Vec<f64>,
     /// `X = J0 V` column-major: the minimiser is `x = x0 + X lambda`.
     x_dir: Vec<f64>,
+    /// `V'V`, row-major (row stride `n`), both triangles.
+    vtv: Vec<f64>,
     /// Cholesky factor `C` of `V'V = C C'`, row-major lower triangle (row stride `n`).
     gram: Vec<f64>,
+    /// The right-hand side `b_W - N' x0` of the last solve.
+    rhs: Vec<f64>,
     /// The rows (ids and stamps) whose columns of `v`, `x_dir` and rows of `gram` are valid, in
     /// order, for the Hessian of epoch `factor_hessian`.
     factor_ids: Vec<usize>,
@@ -69,7 +75,9 @@ impl GuessCheck {
             n,
             v: vec![0.0; n * n],
             x_dir: vec![0.0; n * n],
+            vtv: vec![0.0; n * n],
             gram: vec![0.0; n * n],
+            rhs: vec![0.0; n],
             factor_ids: Vec::with_capacity(n),
             factor_stamps: Vec::with_capacity(n),
             factor_hessian: None,
@@ -77,9 +85,10 @@ impl GuessCheck {
         }
     }
 
-    /// Solves over the rows `ids` (equalities first, `n_eq` of them; `in_guess[id]` marks them)
-    /// from `start`; on success writes the minimiser into `x`, the multipliers into `lambda` and
-    /// returns `true`.
+    /// Solves over the rows `ids` (equalities first, `n_eq` of them) from `start`: writes the
+    /// minimiser into `x`, the multipliers into `lambda` and returns `true` when the Gram factor
+    /// exists, no inequality's multiplier is below `-tol.dual` and the rows `ids` hold with
+    /// equality to `tol.primal * (1 + |b|)`. The caller then checks the other rows.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn try_solve(
         &mut self,
@@ -91,7 +100,6 @@ impl GuessCheck {
         start: &Start<'_>,
         x: &mut [f64],
         lambda: &mut Vec<f64>,
-        in_guess: &[bool],
     ) -> bool {
         let (n, k) = (self.n, ids.len());
         if k > n {
@@ -109,6 +117,7 @@ impl GuessCheck {
             } else {
                 -cons.slack(id, start.x0)
             };
+            self.rhs[i] = s;
             for (&c, &l) in row.iter().zip(lambda.iter()) {
                 s -= c * l;
             }
@@ -126,13 +135,25 @@ impl GuessCheck {
         if lambda[n_eq..].iter().any(|&l| l < -tol.dual) {
             return false;
         }
+        // The rows of the guess hold with equality: (V'V) lambda - rhs is their slack.
+        for (i, &id) in ids.iter().enumerate() {
+            let row = &self.vtv[i * n..i * n + k];
+            let mut slack = -self.rhs[i];
+            for (&g, &l) in row.iter().zip(lambda.iter()) {
+                slack += g * l;
+            }
+            let holds = slack.abs() <= tol.primal * (1.0 + cons.get(id).rhs.abs());
+            if !holds {
+                // Also when the slack is NaN.
+                return false;
+            }
+        }
         // x = x0 + X lambda.
         x.copy_from_slice(start.x0);
         for (col, &l) in self.x_dir.chunks_exact(n).zip(lambda.iter()) {
             axpy(l, col, x);
         }
-        // Primal check: guessed rows hold with equality, every other row holds.
-        cons.all_hold(x, tol.primal, in_guess)
+        true
     }
 
     /// Brings `V`, `X = J0 V` and the Cholesky factor of `V'V` up to date for the rows `ids` (at
@@ -174,6 +195,7 @@ impl GuessCheck {
         for (i, &id) in ids.iter().enumerate().skip(valid) {
             for j in 0..=i {
                 let mut s = dot(&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
+                (self.vtv[i * n + j], self.vtv[j * n + i]) = (s, s);
                 let diag = s;
                 for m in 0..j {
                     s -= self.gram[i * n + m] * self.gram[j * n + m];

@@ -261,8 +261,9 @@ impl ActiveSetSolver {
             },
             &mut self.x,
             &mut self.lambda,
-            &self.preferred,
-        );
+        ) && self
+            .cons
+            .all_hold(&self.x, self.settings.primal_tol, &self.preferred);
         if ok {
             self.active.clear();
             self.active.extend_from_slice(&self.guess_ids);
