@@ -85,14 +85,17 @@ impl<S: ControlAffine + ?Sized> Task<S> for JointLimits {
         _t: f64,
         rows: TaskRowsMut<'_>,
     ) -> Result<(), EvalError> {
-        let n_x = x.len();
+        // Row i is nonzero at entry i only: on the diagonal of the row-major n x n_x block.
+        let diagonal = x.len() + 1;
         rows.dh_dx.fill(0.0);
-        for (i, ((&lo, &hi), &q)) in self.lower.iter().zip(&self.upper).zip(x).enumerate() {
-            let (h, dh) = interval_row(self.gamma_t, lo, hi, q);
-            rows.h[i] = h;
-            rows.dh_dx[i * n_x + i] = dh;
+        let limits = self.lower.iter().zip(&self.upper).zip(x);
+        let outputs = rows.h.iter_mut().zip(rows.dh_dt.iter_mut());
+        for ((i, ((&lo, &hi), &q)), (h, dh_dt)) in limits.enumerate().zip(outputs) {
+            let (value, slope) = interval_row(self.gamma_t, lo, hi, q);
+            *h = value;
+            *dh_dt = 0.0;
+            rows.dh_dx[i * diagonal] = slope;
         }
-        rows.dh_dt.fill(0.0);
         Ok(())
     }
 }
