@@ -43,8 +43,9 @@ pub(super) struct GuessCheck {
     vtv: Vec<f64>,
     /// Cholesky factor `C` of `V'V = C C'`, row-major lower triangle (row stride `n`).
     gram: Vec<f64>,
-    /// The right-hand side `b_W - N' x0` of the last solve.
+    /// The right-hand side `b_W - N' x0` of the last solve, and the slack allowed to each row.
     rhs: Vec<f64>,
+    allowed: Vec<f64>,
     /// The rows (ids and stamps) whose columns of `v`, `x_dir` and rows of `gram` are valid, in
     /// order, for the Hessian of epoch `factor_hessian`.
     factor_ids: Vec<usize>,
@@ -78,6 +79,7 @@ impl GuessCheck {
             vtv: vec![0.0; n * n],
             gram: vec![0.0; n * n],
             rhs: vec![0.0; n],
+            allowed: vec![0.0; n],
             factor_ids: Vec::with_capacity(n),
             factor_stamps: Vec::with_capacity(n),
             factor_hessian: None,
@@ -112,12 +114,13 @@ impl GuessCheck {
         lambda.clear();
         for (i, &id) in ids.iter().enumerate() {
             let row = &self.gram[i * n..i * n + i + 1];
+            let b = cons.get(id).rhs;
             let mut s = if start.x0_is_zero {
-                cons.get(id).rhs
+                b
             } else {
                 -cons.slack(id, start.x0)
             };
-            self.rhs[i] = s;
+            (self.rhs[i], self.allowed[i]) = (s, tol.primal * (1.0 + b.abs()));
             for (&c, &l) in row.iter().zip(lambda.iter()) {
                 s -= c * l;
             }
@@ -136,13 +139,14 @@ impl GuessCheck {
             return false;
         }
         // The rows of the guess hold with equality: (V'V) lambda - rhs is their slack.
-        for (i, &id) in ids.iter().enumerate() {
-            let row = &self.vtv[i * n..i * n + k];
-            let mut slack = -self.rhs[i];
+        for ((row, &rhs), &allowed) in
+            (self.vtv.chunks_exact(n).zip(&self.rhs).zip(&self.allowed)).take(k)
+        {
+            let mut slack = -rhs;
             for (&g, &l) in row.iter().zip(lambda.iter()) {
                 slack += g * l;
             }
-            let holds = slack.abs() <= tol.primal * (1.0 + cons.get(id).rhs.abs());
+            let holds = slack.abs() <= allowed;
             if !holds {
                 // Also when the slack is NaN.
                 return false;

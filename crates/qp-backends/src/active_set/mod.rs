@@ -497,7 +497,9 @@ impl QpSolver for ActiveSetSolver {
             self.hessian.refactor(p, Self::NAME)?;
         }
         let (mut status, iterations) = self.run(qp);
-        let finite = all_finite(&self.x) && all_finite(&self.lambda);
+        // Without iterations the multipliers are none, or those of an accepted guess, whose check
+        // fails on any non-finite one.
+        let finite = all_finite(&self.x) && (iterations == 0 || all_finite(&self.lambda));
         if !finite {
             status = QpStatus::NumericalTrouble;
             self.x.fill(0.0);
