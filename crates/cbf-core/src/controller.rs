@@ -436,9 +436,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             && first_non_finite(&self.dh_dt).is_none()
             && first_non_finite(dh_dx).is_none();
         if all_finite {
-            for i in 0..self.tasks.len() {
-                self.form_rows(i);
-            }
+            self.form_all_rows();
             if let Some(row) = first_non_finite(&self.b) {
                 // The task holding the row (the layout covers the rows in order).
                 let i = self.layout.partition_point(|lay| lay.rows.end <= row);
@@ -561,6 +559,22 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
     }
 
+    /// Forms every task's rows, as [`Self::form_rows`] does task by task.
+    fn form_all_rows(&mut self) {
+        if !self.kinematic {
+            for i in 0..self.tasks.len() {
+                self.form_rows(i);
+            }
+            return;
+        }
+        for (task, lay) in self.tasks.iter().zip(&self.layout) {
+            let gamma = task.class_k();
+            for r in lay.rows.clone() {
+                self.b[r] = kinematic_rhs(self.dh_dt[r], gamma.eval(self.h[r]));
+            }
+        }
+    }
+
     /// Forms task `i`'s rows `a_r`, `b_r = -(dh/dt + dh/dx f + gamma(h))` from its checked values
     /// (`b` is checked finite by the caller).
     fn form_rows(&mut self, i: usize) {
@@ -571,8 +585,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         let gamma = self.tasks[i].class_k();
         if self.kinematic {
             for (b, (&h, &dh_dt)) in b.iter_mut().zip(h.iter().zip(dh_dt)) {
-                // f = 0: the drift term dh/dx f is 0.0 (added so b matches the general path).
-                *b = -(dh_dt + 0.0 + gamma.eval(h));
+                *b = kinematic_rhs(dh_dt, gamma.eval(h));
             }
         } else {
             let a = &mut self.a[rows.start * n_u..rows.end * n_u];
@@ -805,6 +818,13 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     pub fn prioritization(&self) -> &P {
         &self.prioritization
     }
+}
+
+/// A kinematic row's right-hand side `b = -(dh/dt + 0.0 + gamma(h))` (f = 0: the drift term
+/// `dh/dx f` is 0.0, added so that `b` matches the general path bit for bit).
+#[inline]
+fn kinematic_rhs(dh_dt: f64, gamma_h: f64) -> f64 {
+    -(dh_dt + 0.0 + gamma_h)
 }
 
 /// The error for a right-hand side `b` that is not finite (`row` of the controller's rows).
