@@ -265,8 +265,8 @@ impl ActiveSetSolver {
             .cons
             .all_hold(&self.x, self.settings.primal_tol, &self.preferred);
         if ok {
-            self.active.clear();
-            self.active.extend_from_slice(&self.guess_ids);
+            // The guess becomes the working set (both buffers have the same capacity).
+            std::mem::swap(&mut self.active, &mut self.guess_ids);
             self.n_eq_active = self.cons.n_eq();
             self.active_sorted_at = Some(self.cons.epoch());
         }
@@ -462,7 +462,7 @@ impl QpSolver for ActiveSetSolver {
             guess: GuessCheck::new(n),
             guess_ids: Vec::with_capacity(m_eq + m_ineq + 2 * n),
             preferred: vec![false; m_eq + m_ineq + 2 * n],
-            active: Vec::with_capacity(n),
+            active: Vec::with_capacity(m_eq + m_ineq + 2 * n),
             lambda: Vec::with_capacity(n),
             n_eq_active: 0,
             is_active: vec![false; m_eq + m_ineq + 2 * n],
