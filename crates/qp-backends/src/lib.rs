@@ -76,23 +76,39 @@
 //! `valgrind --tool=callgrind` on `examples/profile_solve.rs` (the bench's two alternating
 //! problems; the difference of 11000 and 1000 solves, divided by 10000):
 //!
-//! | path | instructions / solve | at the start of 2026-12-13's second session |
-//! |------|----------------------|------|
-//! | `warm`: right-hand sides change, rows do not | 3 909 | 7 958 |
-//! | `moving`: the task rows' entries change too (a moving robot) | 7 870 | (not measured) |
-//! | `cold`: warm start off, 4 dual iterations | 13 346 | 15 039 |
+//! | path | instructions / solve | end of 2026-12-13's second session | at its start |
+//! |------|------|------|------|
+//! | `warm`: right-hand sides change, rows do not | 2 986 | 3 909 | 7 958 |
+//! | `moving`: the task rows' entries change too (a moving robot) | 6 168 | 7 870 | (not measured) |
+//! | `cold`: warm start off, 4 dual iterations | 9 002 | 13 346 | 15 039 |
 //!
-//! What made the warm path cheaper: `P` and the rows compared as `u64` words (`memcmp`); only
-//! changed rows normalised again, their finiteness taken from that pass; the constraint list
-//! updated in place (right-hand sides, changed rows) instead of rebuilt; the warm-start check's
-//! Gram factor reused for its leading unchanged rows, which come first because the guessed rows
-//! are ordered by when their normals last changed; `x = x0 + X lambda` with `X = J0 V` kept
-//! with the factor; `N'x0` skipped when `q = 0`.
+//! What made the warm path cheaper: `P` and the rows compared as `u64` words (`memcmp`, also per
+//! row); only changed rows normalised again, their finiteness taken from that pass; the
+//! constraint list updated in place (right-hand sides, changed rows) instead of rebuilt, its
+//! right-hand sides in one pass when every row of `G` is in it; the warm-start check's Gram
+//! factor reused for its leading unchanged rows, which come first because the guessed rows are
+//! ordered by when their normals last changed (neither re-sorted nor re-validated while no
+//! normal changed); the guess taken from the last working set's ids; `x = x0 + X lambda` with
+//! `X = J0 V` kept with the factor; `N'x0` skipped when `q = 0`; the guessed rows' slacks taken
+//! from the `k x k` system (`(V'V) lambda - (b - N'x0)`) instead of products with `x`.
+//!
+//! What made the cold path cheaper: the working set kept as the thin QR factorisation
+//! `L^{-1} N = Q1 R` (a row enters by a Gram-Schmidt step, `O(q n)`) instead of the classic
+//! method's full `J = L^{-T} Q`, whose null-space block took `O(n^2)` Givens rotations per row
+//! entering (3.4k instructions per solve here) and a copy of `L^{-T}` per solve; dot products
+//! and finiteness passes in pairs, which suit n ~ 10 better than a four-way split.
+//!
+//! Tried and dropped, for costing more instructions here: Householder reflections instead of
+//! Givens rotations; sparse row-wise `J' n`; index-loop and span-limited dot products; inline
+//! word loops for the row comparisons; slack lower bounds that skip rows far from their limits
+//! (their bookkeeping cost what they saved); contiguous transposed copies of the Gram factor for
+//! the back substitution; pairwise `axpy`.
 //!
 //! `cargo bench -p qp-backends --bench solve --all-features -- --warm-up-time 1 --measurement-time 3`,
 //! controller's QP (7 + 3 variables, 12 rows), criterion medians of three runs of the same code
-//! between 22:15 and 22:25 UTC (nothing else running; run 2 caught the machine at its fast
-//! speed):
+//! between 22:15 and 22:25 UTC on 2026-12-13 (nothing else running; run 2 caught the machine at
+//! its fast speed), measured on the code of the table's middle column (3 909 / 7 870 / 13 346
+//! instructions), before the changes of the first column:
 //!
 //! | bench                                | run 1     | run 2     | run 3    | target    |
 //! |--------------------------------------|-----------|-----------|----------|-----------|

@@ -121,10 +121,13 @@ impl ActiveSetSettings {
 ///   its finiteness check); only changed rows are checked and normalised again;
 /// * while the same rows and bounds are in the constraint list as before (the same ones infinite
 ///   or all-zero), the list keeps its ids: changed rows are rewritten in place and every
-///   right-hand side is refreshed;
+///   right-hand side is refreshed, and the guess is the previous working set's ids;
 /// * the warm-start check keeps its Gram factor for the leading guessed rows whose normals did not
 ///   change under an unchanged `P` (the guessed rows are ordered least recently changed first),
-///   and factors only the rest.
+///   and factors only the rest; while no normal changed at all, an accepted guess is neither
+///   re-sorted nor re-validated row by row;
+/// * the guessed rows' slacks come from the `k x k` system of the check (module `guess`), not
+///   from products with `x`.
 ///
 /// Changed data is always checked in full. A test walks through every kind of change (a
 /// right-hand side, a row's entries, a bound, a row or bound switched off or on, a row turning
