@@ -14,7 +14,7 @@
 //!   camera plane is an [`EvalError::Kinematics`] error at step time.
 //! * [`joint_limits`]: the joint-limit task from the chain's URDF limits.
 
-use nalgebra::{Matrix2xX, Matrix6xX, Point3};
+use nalgebra::Point3;
 use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
 use crate::class_k::ClassK;
@@ -119,16 +119,12 @@ pub fn joint_limits(
 #[derive(Debug, Clone)]
 pub struct FramePosition {
     frame: Frame,
-    jacobian: Matrix6xX<f64>,
 }
 
 impl FramePosition {
     /// The origin of `frame` (for example `chain.tip_frame()`, the flange).
     pub fn new(frame: Frame) -> Self {
-        Self {
-            frame,
-            jacobian: Matrix6xX::zeros(0),
-        }
+        Self { frame }
     }
 }
 
@@ -137,9 +133,7 @@ impl Output<RobotSystem> for FramePosition {
         3
     }
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
-        system.check_frame(&self.frame, "frame")?;
-        self.jacobian = Matrix6xX::zeros(system.chain.dof());
-        Ok(())
+        system.check_frame(&self.frame, "frame")
     }
     fn evaluate(
         &mut self,
@@ -148,11 +142,11 @@ impl Output<RobotSystem> for FramePosition {
         sigma: &mut [f64],
         jacobian: &mut [f64],
     ) -> Result<(), EvalError> {
-        let cache = system.kinematics()?;
-        let pose = cache.pose(&self.frame)?;
-        sigma.copy_from_slice(pose.translation.vector.as_slice());
-        cache.jacobian(&self.frame, &mut self.jacobian)?;
-        leading_rows::<3>(self.jacobian.as_slice(), 6, jacobian);
+        // The linear rows of the geometric Jacobian, written row-major by robot-kin.
+        let origin = system
+            .kinematics()?
+            .position_jacobian(&self.frame, jacobian)?;
+        sigma.copy_from_slice(origin.as_slice());
         Ok(())
     }
 }
@@ -163,7 +157,6 @@ impl Output<RobotSystem> for FramePosition {
 pub struct PointFeature {
     camera: Camera,
     point: Point3<f64>,
-    jacobian: Matrix2xX<f64>,
 }
 
 impl PointFeature {
@@ -176,7 +169,6 @@ impl PointFeature {
         Ok(Self {
             camera,
             point: Point3::from(point),
-            jacobian: Matrix2xX::zeros(0),
         })
     }
 }
@@ -186,9 +178,7 @@ impl Output<RobotSystem> for PointFeature {
         2
     }
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
-        system.check_frame(self.camera.frame(), "camera")?;
-        self.jacobian = Matrix2xX::zeros(system.chain.dof());
-        Ok(())
+        system.check_frame(self.camera.frame(), "camera")
     }
     fn evaluate(
         &mut self,
@@ -198,22 +188,11 @@ impl Output<RobotSystem> for PointFeature {
         jacobian: &mut [f64],
     ) -> Result<(), EvalError> {
         let cache = system.kinematics()?;
+        // The image Jacobian, written row-major by robot-kin.
         let projection = self
             .camera
-            .image_jacobian(cache, &self.point, &mut self.jacobian)?;
+            .image_jacobian_rows(cache, &self.point, jacobian)?;
         sigma.copy_from_slice(projection.normalized.as_slice());
-        leading_rows::<2>(self.jacobian.as_slice(), 2, jacobian);
         Ok(())
-    }
-}
-
-/// Copies the leading `R` rows of a column-major matrix with `column_len` rows (`columns`, column
-/// after column, as nalgebra stores it) into `out`, row-major `R x n`.
-fn leading_rows<const R: usize>(columns: &[f64], column_len: usize, out: &mut [f64]) {
-    let n = out.len() / R;
-    for (j, column) in columns.chunks_exact(column_len).enumerate() {
-        for (r, &value) in column[..R].iter().enumerate() {
-            out[r * n + j] = value;
-        }
     }
 }
