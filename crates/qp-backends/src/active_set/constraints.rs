@@ -477,11 +477,20 @@ fn refresh_bounds(
 /// `f64::MIN_POSITIVE` (subnormal) count as zero: they carry no usable direction. `None` when an
 /// entry is NaN or infinite (`dst` is then left unspecified).
 fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> Option<RowNorm> {
-    // One branch-free pass: the count of usable (normal, non-subnormal) entries and the sum of
-    // squares (a subnormal's square is 0).
-    let (mut nonzeros, mut sum_sq) = (0_usize, 0.0_f64);
-    for &v in row {
-        nonzeros += usize::from(v.abs() >= f64::MIN_POSITIVE);
+    // One branch-free pass, in pairs (two accumulators, as the kernels' dot): the count of usable
+    // (normal, non-subnormal) entries and the sum of squares (a subnormal's square is 0).
+    let usable = |v: f64| usize::from(v.abs() >= f64::MIN_POSITIVE);
+    let (mut count, mut sq) = ([0_usize; 2], [0.0_f64; 2]);
+    let mut pairs = row.chunks_exact(2);
+    for p in &mut pairs {
+        for k in 0..2 {
+            count[k] += usable(p[k]);
+            sq[k] += p[k] * p[k];
+        }
+    }
+    let (mut nonzeros, mut sum_sq) = (count[0] + count[1], sq[0] + sq[1]);
+    if let [v] = *pairs.remainder() {
+        nonzeros += usable(v);
         sum_sq += v * v;
     }
     // A NaN or infinite entry makes the sum NaN or infinite (so may an overflow of finite ones).
