@@ -79,7 +79,7 @@
 //! | path | instructions / solve | end of 2026-12-13's second session | at its start |
 //! |------|------|------|------|
 //! | `warm`: right-hand sides change, rows do not | 2 986 | 3 909 | 7 958 |
-//! | `moving`: the task rows' entries change too (a moving robot) | 6 168 | 7 870 | (not measured) |
+//! | `moving`: the task rows' entries change too (a moving robot) | 6 108 | 7 870 | (not measured) |
 //! | `cold`: warm start off, 4 dual iterations | 9 002 | 13 346 | 15 039 |
 //!
 //! What made the warm path cheaper: `P` and the rows compared as `u64` words (`memcmp`, also per
