@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use priority::{InsertionForm, Prioritization};
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart};
 
+use crate::class_k::ClassK;
 use crate::error::{
     check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError, StepError,
 };
@@ -569,9 +570,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
         for (task, lay) in self.tasks.iter().zip(&self.layout) {
             let gamma = task.class_k();
-            for r in lay.rows.clone() {
-                self.b[r] = kinematic_rhs(self.dh_dt[r], gamma.eval(self.h[r]));
-            }
+            let rows = lay.rows.clone();
+            let (h, dh_dt) = (&self.h[rows.clone()], &self.dh_dt[rows.clone()]);
+            kinematic_rhs(gamma, h, dh_dt, &mut self.b[rows]);
         }
     }
 
@@ -584,9 +585,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         let b = &mut self.b[rows.clone()];
         let gamma = self.tasks[i].class_k();
         if self.kinematic {
-            for (b, (&h, &dh_dt)) in b.iter_mut().zip(h.iter().zip(dh_dt)) {
-                *b = kinematic_rhs(dh_dt, gamma.eval(h));
-            }
+            kinematic_rhs(gamma, h, dh_dt, b);
         } else {
             let a = &mut self.a[rows.start * n_u..rows.end * n_u];
             let dh_dx = &self.dh_dx[rows.start * n_x..rows.end * n_x];
@@ -820,11 +819,14 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     }
 }
 
-/// A kinematic row's right-hand side `b = -(dh/dt + 0.0 + gamma(h))` (f = 0: the drift term
-/// `dh/dx f` is 0.0, added so that `b` matches the general path bit for bit).
+/// A kinematic system's right-hand sides `b = -(dh/dt + 0.0 + gamma(h))` of one task's rows
+/// (f = 0: the drift term `dh/dx f` is 0.0, added so that `b` matches the general path bit for
+/// bit).
 #[inline]
-fn kinematic_rhs(dh_dt: f64, gamma_h: f64) -> f64 {
-    -(dh_dt + 0.0 + gamma_h)
+fn kinematic_rhs(gamma: &ClassK, h: &[f64], dh_dt: &[f64], b: &mut [f64]) {
+    for ((b, &h), &dh_dt) in b.iter_mut().zip(h).zip(dh_dt) {
+        *b = -(dh_dt + 0.0 + gamma.eval(h));
+    }
 }
 
 /// The error for a right-hand side `b` that is not finite (`row` of the controller's rows).
