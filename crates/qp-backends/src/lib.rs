@@ -43,7 +43,8 @@
 //!
 //! * [`ActiveSetSolver`] (feature `active-set`, default): a dual active-set method of the
 //!   Goldfarb-Idnani family, dense, for strictly convex problems; warm-started from the previous
-//!   solve's active set; allocates nothing after [`QpSolver::new`]. Its type docs give the
+//!   solve's active set; allocates nothing after [`QpSolver::new`] (a clone may, during its
+//!   first solves: `Vec::clone` keeps no spare capacity). Its type docs give the
 //!   method, the statuses and what `x` holds on each.
 //! * [`ClarabelSolver`] (feature `clarabel`): Clarabel's interior-point method as an independent
 //!   second backend (verbose off, presolve off, infinite and all-zero rows left out).

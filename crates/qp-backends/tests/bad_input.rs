@@ -1,5 +1,7 @@
 //! Broken contracts come back as typed errors naming the field and the index, never as a panic
 //! or a NaN in `x`; the same checks run for every backend.
+// Every test here runs on a backend; without one the file is empty.
+#![cfg(any(feature = "active-set", feature = "clarabel"))]
 
 mod common;
 

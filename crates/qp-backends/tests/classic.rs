@@ -2,6 +2,8 @@
 //! Maros-Meszaros QP set), written down from the published statements. Each test checks the
 //! published optimal objective (the statements' constant terms added back) to `1e-6` relative,
 //! the published minimiser where it is exact, and the KKT conditions.
+// Every test here runs on a backend; without one the file is empty.
+#![cfg(any(feature = "active-set", feature = "clarabel"))]
 
 mod common;
 

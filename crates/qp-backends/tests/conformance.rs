@@ -3,6 +3,8 @@
 //! minimisers where they are known (to `1e-7` relative), and the statuses of infeasible problems
 //! (never `optimal`). With both backends compiled in, they must agree on the objective and on `x` in
 //! the `P`-norm (`common::assert_agree`).
+// Every test here runs on a backend; without one the file is empty.
+#![cfg(any(feature = "active-set", feature = "clarabel"))]
 
 mod common;
 

@@ -11,6 +11,8 @@
 //! at the optimum of the controller's QP (MATH.md section 3), warm-started solves equal to cold
 //! ones (1e-8), and agreement between the backends when both are compiled in
 //! (`common::assert_agree`: objective and `P`-norm distance).
+// Every test here runs on a backend; without one the file is empty.
+#![cfg(any(feature = "active-set", feature = "clarabel"))]
 
 mod common;
 

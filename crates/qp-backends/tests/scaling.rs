@@ -2,6 +2,8 @@
 //! minimiser unchanged, so every backend must return the same status and `x` (active-set to
 //! `1e-9`, Clarabel to `1e-6`, relative to `1 + |x|`). The controller's CBF rows have norms in
 //! the hundreds next to joint-limit rows of norm 1; such feasible problems must come back optimal.
+// Every test here runs on a backend; without one the file is empty.
+#![cfg(any(feature = "active-set", feature = "clarabel"))]
 
 mod common;
 
