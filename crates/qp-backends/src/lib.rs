@@ -65,64 +65,60 @@
 //! (single-variable rows and bounds cost `O(n)`), a diagonal or triangular `L^{-T}`, and the
 //! active block's `q` columns (a row entering costs `O(q n)`, not `O(n^2)`); and they need no
 //! scratch stack. Measured on a dense kernel of this size (`kernel/*` in `benches/solve.rs`, an
-//! `n x n` matrix times a vector at n = 10), faer's `matmul` is not slower: 101 ns against 99 ns
-//! for the plain loop in the run below. The choice rests on the structure above, not on that
-//! kernel.
+//! `n x n` matrix times a vector at n = 10), faer's `matmul` is hardly slower: 90.6 ns against 78.6 ns
+//! for the plain loop (criterion medians, one run at 00:52 UTC on 2026-12-14). The choice rests
+//! on the structure above, not on that kernel.
 //!
 //! # Measured speed
 //!
-//! The machine (a 2-core VM) changes speed by up to a factor 1.7 from one minute to the next,
-//! with no change of code and no other job running, so wall-clock figures come as ranges over
+//! The machine (a 2-core VM) changes speed by up to a factor 2 from one minute to the next, with
+//! no change of code and no other job running, so wall-clock figures come as ranges over
 //! repeated runs. The repeatable measure is the instruction count per solve, from
 //! `valgrind --tool=callgrind` on `examples/profile_solve.rs` (the bench's two alternating
 //! problems; the difference of 11000 and 1000 solves, divided by 10000):
 //!
-//! | path | instructions / solve | end of 2026-12-13's second session | at its start |
-//! |------|------|------|------|
-//! | `warm`: right-hand sides change, rows do not | 2 986 | 3 909 | 7 958 |
-//! | `moving`: the task rows' entries change too (a moving robot) | 6 108 | 7 870 | (not measured) |
-//! | `cold`: warm start off, 4 dual iterations | 9 002 | 13 346 | 15 039 |
-//!
-//! What made the warm path cheaper: `P` and the rows compared as `u64` words (`memcmp`, also per
-//! row); only changed rows normalised again, their finiteness taken from that pass; the
-//! constraint list updated in place (right-hand sides, changed rows) instead of rebuilt, its
-//! right-hand sides in one pass when every row of `G` is in it; the warm-start check's Gram
-//! factor reused for its leading unchanged rows, which come first because the guessed rows are
-//! ordered by when their normals last changed (neither re-sorted nor re-validated while no
-//! normal changed); the guess taken from the last working set's ids; `x = x0 + X lambda` with
-//! `X = J0 V` kept with the factor; `N'x0` skipped when `q = 0`; the guessed rows' slacks taken
-//! from the `k x k` system (`(V'V) lambda - (b - N'x0)`) instead of products with `x`.
-//!
-//! What made the cold path cheaper: the working set kept as the thin QR factorisation
-//! `L^{-1} N = Q1 R` (a row enters by a Gram-Schmidt step, `O(q n)`) instead of the classic
-//! method's full `J = L^{-T} Q`, whose null-space block took `O(n^2)` Givens rotations per row
-//! entering (3.4k instructions per solve here) and a copy of `L^{-T}` per solve; dot products
-//! and finiteness passes in pairs, which suit n ~ 10 better than a four-way split.
-//!
-//! Tried and dropped, for costing more instructions here: Householder reflections instead of
-//! Givens rotations; sparse row-wise `J' n`; index-loop and span-limited dot products; inline
-//! word loops for the row comparisons; slack lower bounds that skip rows far from their limits
-//! (their bookkeeping cost what they saved); contiguous transposed copies of the Gram factor for
-//! the back substitution; pairwise `axpy`.
+//! | path | instructions / solve |
+//! |------|------|
+//! | `warm`: right-hand sides change, rows do not | 2,986 |
+//! | `moving`: the task rows' entries change too (a moving robot) | 6,108 |
+//! | `cold`: warm start off, 4 dual iterations | 9,002 |
 //!
 //! `cargo bench -p qp-backends --bench solve --all-features -- --warm-up-time 1 --measurement-time 3`,
-//! controller's QP (7 + 3 variables, 12 rows), criterion medians of three runs of the same code
-//! between 22:15 and 22:25 UTC on 2026-12-13 (nothing else running; run 2 caught the machine at
-//! its fast speed), measured on the code of the table's middle column (3 909 / 7 870 / 13 346
-//! instructions), before the changes of the first column:
+//! the controller's QP (7 + 3 variables, 5 rows, 7 bounds), criterion medians over eight runs of
+//! the same code between 00:34 and 00:49 UTC on 2026-12-14, nothing else running:
 //!
-//! | bench                                | run 1     | run 2     | run 3    | target    |
-//! |--------------------------------------|-----------|-----------|----------|-----------|
-//! | `controller/active-set-warm`         | 0.553 us  | 0.277 us  | 0.507 us | <= 0.5 us |
-//! | `controller/active-set-warm-moving`  | 1.19 us   | 0.501 us  | 1.07 us  |           |
-//! | `controller/active-set-cold`         | 1.81 us   | 0.894 us  | 1.68 us  | <= 1.5 us |
-//! | `controller/clarabel`                | 124 us    | 62.0 us   | 75.8 us  |           |
+//! | bench | fastest run | slowest run | target |
+//! |---|---|---|---|
+//! | `controller/active-set-warm` | 0.231 us | 0.420 us | <= 0.5 us |
+//! | `controller/active-set-warm-moving` | 0.394 us | 0.928 us | |
+//! | `controller/active-set-cold` | 0.615 us | 1.26 us | <= 1.5 us |
+//! | `controller/clarabel` | 69.3 us | 129 us | |
 //!
-//! Active-set / Clarabel in the same run: 1/225, 1/224, 1/149 warm; 1/69, 1/69, 1/45 cold. The
-//! ratio moves much less than the absolute figures: with Clarabel at the ~50 us that the
-//! project's brief measured here, the warm solve would take about 0.22 to 0.34 us and the cold
-//! one 0.72 to 1.1 us. The targets are met at the machine's fast speed and missed by up to 21%
-//! at its slow one.
+//! Both targets hold in all eight runs. Active-set / Clarabel within each run: 1/216 to 1/338
+//! warm, 1/91 to 1/122 cold.
+//!
+//! What makes the warm path cheap: `P` and the rows compared bit for bit (`memcmp`); only
+//! changed rows normalised again, their finiteness taken from that pass; the constraint list
+//! updated in place (right-hand sides, changed rows) instead of rebuilt; the guess taken from the
+//! last working set's constraint ids; the warm-start check's Gram factor reused for its leading
+//! unchanged rows, which come first because the guessed rows are ordered by when their normals
+//! last changed; `x = x0 + X lambda` with `X = J0 V` kept with the factor; the guessed rows'
+//! slacks taken from the `k x k` system, `(V'V) lambda - (b - N'x0)`, instead of products with
+//! `x`.
+//!
+//! What makes the cold path cheap: the working set is kept as the thin QR factorisation
+//! `L^{-1} N = Q1 R` (a row enters by one Gram-Schmidt step, `O(q n)`), not as the classic
+//! method's full `J = L^{-T} Q`, whose null-space block needs `O(n^2)` Givens rotations per row
+//! entering and a copy of `L^{-T}` per solve. Dot products and finiteness passes run in pairs
+//! with two accumulators, which suits `n ~ 10` better than a four-way split.
+//!
+//! Tried and dropped for costing more instructions here:
+//! Householder reflections instead of Givens rotations; sparse row-wise `J' n`; index-loop and
+//! span-limited dot products; inline word loops for the row comparisons; slack lower bounds that
+//! skip rows far from their limits; transposed copies of the Gram factor for the back
+//! substitution; pairwise `axpy`. Built for `x86-64-v3` (AVX2) instead of baseline x86-64, the
+//! same code took 4% fewer instructions warm and 10% fewer cold (measured before the cuts
+//! above); the build stays at the baseline so that it runs on any x86-64 machine.
 //!
 //! # Example
 //!
