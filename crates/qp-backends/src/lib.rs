@@ -79,9 +79,12 @@
 //!
 //! | path | instructions / solve |
 //! |------|------|
-//! | `warm`: right-hand sides change, rows do not | 2,986 |
-//! | `moving`: the task rows' entries change too (a moving robot) | 6,108 |
-//! | `cold`: warm start off, 4 dual iterations | 9,002 |
+//! | `warm`: right-hand sides change, rows do not | 3,095 |
+//! | `moving`: the task rows' entries change too (a moving robot) | 6,151 |
+//! | `cold`: warm start off, 4 dual iterations | 9,001 |
+//!
+//! (The criterion medians below were measured on the code before the guessed rows were checked
+//! on `x` again, at 2,986 / 6,108 / 9,002 instructions per solve.)
 //!
 //! `cargo bench -p qp-backends --bench solve --all-features -- --warm-up-time 1 --measurement-time 3`,
 //! the controller's QP (7 + 3 variables, 5 rows, 7 bounds), criterion medians over eight runs of
@@ -102,9 +105,11 @@
 //! updated in place (right-hand sides, changed rows) instead of rebuilt; the guess taken from the
 //! last working set's constraint ids; the warm-start check's Gram factor reused for its leading
 //! unchanged rows, which come first because the guessed rows are ordered by when their normals
-//! last changed; `x = x0 + X lambda` with `X = J0 V` kept with the factor; the guessed rows'
-//! slacks taken from the `k x k` system, `(V'V) lambda - (b - N'x0)`, instead of products with
-//! `x`.
+//! last changed; `x = x0 + X lambda` with `X = J0 V` kept with the factor. Every row, the
+//! guessed ones included, is still checked on the computed `x`: the guessed rows' slacks taken
+//! from the `k x k` system, `(V'V) lambda - (b - N'x0)`, were cheaper but missed the rounding of
+//! forming `x` and accepted answers that broke rows by up to 1e5 times the tolerance on
+//! ill-conditioned working sets (`tests/adversarial.rs`).
 //!
 //! What makes the cold path cheap: the working set is kept as the thin QR factorisation
 //! `L^{-1} N = Q1 R` (a row enters by one Gram-Schmidt step, `O(q n)`), not as the classic

@@ -300,6 +300,8 @@ impl Constraints {
         for (i, &b) in qp.b.iter().enumerate() {
             match self.eq_id[i] {
                 Some(id) => self.list[id].rhs = b * self.list[id].scale,
+                // Not in the list: an all-zero row, unless it changed since (rebuild needed).
+                None if !matches!(self.norms[i], Some(RowNorm::Zero)) => return None,
                 None if b.abs() > tol => return Some(Built::ZeroRowViolated(Origin::Eq(i))),
                 None => {}
             }
@@ -398,18 +400,17 @@ impl Constraints {
         self.normal(id).dot(x) - self.list[id].rhs
     }
 
-    /// Whether `x` satisfies every constraint within `tol * (1 + |b|)`, except those marked in
-    /// `skip` (indexed by id; checked by the caller).
-    pub(super) fn all_hold(&self, x: &[f64], tol: f64, skip: &[bool]) -> bool {
+    /// Whether `x` satisfies every constraint within `tol * (1 + |b|)`, and those marked in
+    /// `equal` (indexed by id) also with equality to that tolerance (a NaN fails).
+    pub(super) fn all_hold(&self, x: &[f64], tol: f64, equal: &[bool]) -> bool {
         let n = self.n;
-        self.list.iter().zip(skip).all(|(c, &skip)| {
-            skip || {
-                let value = match c.shape {
-                    Shape::Dense { offset } => dot(&self.rows[offset..offset + n], x),
-                    Shape::Unit { index, sign } => sign * x[index],
-                };
-                value - c.rhs >= -tol * (1.0 + c.rhs.abs())
-            }
+        self.list.iter().zip(equal).all(|(c, &equal)| {
+            let value = match c.shape {
+                Shape::Dense { offset } => dot(&self.rows[offset..offset + n], x),
+                Shape::Unit { index, sign } => sign * x[index],
+            };
+            let (slack, allowed) = (value - c.rhs, tol * (1.0 + c.rhs.abs()));
+            slack >= -allowed && (!equal || slack <= allowed)
         })
     }
 

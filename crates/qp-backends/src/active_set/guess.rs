@@ -10,10 +10,13 @@
 //! If `V'V` is safely positive definite, every multiplier of an inequality is `>= -dual_tol`, the
 //! rows of `W` hold to the primal tolerance and no other row is violated, then `x` is the optimum
 //! (the KKT conditions hold) and the solve is over: `O(k^2 n)` work for `k` rows, no Givens
-//! rotations. The rows of `W` are checked without products with `x`: as `N' J0 = V'`, their
-//! slacks are `N' x - b_W = (V'V) lambda - (b_W - N' x0)`, the residual of the `k x k` system
-//! (`O(k^2)`); the caller checks the other rows ([`Constraints::all_hold`]). Otherwise nothing is kept and the dual method runs from scratch (preferring the
-//! rows of `W` when it picks the next violated row), so a wrong guess costs time, never accuracy.
+//! rotations. Every row, those of `W` included, is checked on the computed `x` by the caller
+//! ([`Constraints::all_hold`]): the residual of the `k x k` system would be the same in exact
+//! arithmetic (`N' J0 = V'`), but it misses the rounding of forming `x = x0 + X lambda`, which
+//! for large multipliers (nearly parallel or opposed rows, `V'V` ill-conditioned) can move `x` far
+//! beyond the tolerance. Otherwise nothing is kept and the dual method runs from scratch
+//! (preferring the rows of `W` when it picks the next violated row), so a wrong guess costs time,
+//! never accuracy.
 //!
 //! `V`, `X = J0 V` and the Cholesky factor `C` of `V'V` depend only on the normals and on `P`, and
 //! row `i` of `C` only on the first `i + 1` columns of `V`. They are kept between solves: the
@@ -39,13 +42,8 @@ pub(super) struct GuessCheck {
     v: Vec<f64>,
     /// `X = J0 V` column-major: the minimiser is `x = x0 + X lambda`.
     x_dir: Vec<f64>,
-    /// `V'V`, row-major (row stride `n`), both triangles.
-    vtv: Vec<f64>,
     /// Cholesky factor `C` of `V'V = C C'`, row-major lower triangle (row stride `n`).
     gram: Vec<f64>,
-    /// The right-hand side `b_W - N' x0` of the last solve, and the slack allowed to each row.
-    rhs: Vec<f64>,
-    allowed: Vec<f64>,
     /// The rows (ids and stamps) whose columns of `v`, `x_dir` and rows of `gram` are valid, in
     /// order, for the Hessian of epoch `factor_hessian`.
     factor_ids: Vec<usize>,
@@ -58,7 +56,6 @@ pub(super) struct GuessCheck {
 
 /// What [`GuessCheck::try_solve`] needs besides the scratch.
 pub(super) struct Tolerances {
-    pub(super) primal: f64,
     pub(super) dual: f64,
 }
 
@@ -76,10 +73,7 @@ impl GuessCheck {
             n,
             v: vec![0.0; n * n],
             x_dir: vec![0.0; n * n],
-            vtv: vec![0.0; n * n],
             gram: vec![0.0; n * n],
-            rhs: vec![0.0; n],
-            allowed: vec![0.0; n],
             factor_ids: Vec::with_capacity(n),
             factor_stamps: Vec::with_capacity(n),
             factor_hessian: None,
@@ -89,8 +83,8 @@ impl GuessCheck {
 
     /// Solves over the rows `ids` (equalities first, `n_eq` of them) from `start`: writes the
     /// minimiser into `x`, the multipliers into `lambda` and returns `true` when the Gram factor
-    /// exists, no inequality's multiplier is below `-tol.dual` and the rows `ids` hold with
-    /// equality to `tol.primal * (1 + |b|)`. The caller then checks the other rows.
+    /// exists and no inequality's multiplier is below `-tol.dual` (nor NaN). The caller then checks
+    /// every row on `x`.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn try_solve(
         &mut self,
@@ -120,7 +114,6 @@ impl GuessCheck {
             } else {
                 -cons.slack(id, start.x0)
             };
-            (self.rhs[i], self.allowed[i]) = (s, tol.primal * (1.0 + b.abs()));
             for (&c, &l) in row.iter().zip(lambda.iter()) {
                 s -= c * l;
             }
@@ -135,22 +128,10 @@ impl GuessCheck {
             }
             head[i] = s / self.gram[i * n + i];
         }
-        if lambda[n_eq..].iter().any(|&l| l < -tol.dual) {
+        // A non-finite multiplier fails here too (the caller relies on it).
+        let acceptable = |(i, &l): (usize, &f64)| l.is_finite() && (i < n_eq || l >= -tol.dual);
+        if !lambda.iter().enumerate().all(acceptable) {
             return false;
-        }
-        // The rows of the guess hold with equality: (V'V) lambda - rhs is their slack.
-        for ((row, &rhs), &allowed) in
-            (self.vtv.chunks_exact(n).zip(&self.rhs).zip(&self.allowed)).take(k)
-        {
-            let mut slack = -rhs;
-            for (&g, &l) in row.iter().zip(lambda.iter()) {
-                slack += g * l;
-            }
-            let holds = slack.abs() <= allowed;
-            if !holds {
-                // Also when the slack is NaN.
-                return false;
-            }
         }
         // x = x0 + X lambda.
         x.copy_from_slice(start.x0);
@@ -182,12 +163,14 @@ impl GuessCheck {
             .zip(ids)
             .take_while(|((&fid, &stamp), &id)| fid == id && stamp == cons.stamp(id))
             .count();
+        // Rows past `valid` were not checked against their stamps: they must not outlive this
+        // epoch as if they were (a later, longer guess would take them from the shortcut above).
+        self.factor_ids.truncate(valid);
+        self.factor_stamps.truncate(valid);
         if valid == k {
             self.factor_epoch = Some(cons.epoch());
             return true;
         }
-        self.factor_ids.truncate(valid);
-        self.factor_stamps.truncate(valid);
         for (j, &id) in ids.iter().enumerate().skip(valid) {
             let (v, x_dir) = (
                 &mut self.v[j * n..(j + 1) * n],
@@ -199,7 +182,6 @@ impl GuessCheck {
         for (i, &id) in ids.iter().enumerate().skip(valid) {
             for j in 0..=i {
                 let mut s = dot(&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
-                (self.vtv[i * n + j], self.vtv[j * n + i]) = (s, s);
                 let diag = s;
                 for m in 0..j {
                     s -= self.gram[i * n + m] * self.gram[j * n + m];

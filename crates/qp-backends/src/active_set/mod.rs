@@ -126,8 +126,6 @@ impl ActiveSetSettings {
 ///   change under an unchanged `P` (the guessed rows are ordered least recently changed first),
 ///   and factors only the rest; while no normal changed at all, an accepted guess is neither
 ///   re-sorted nor re-validated row by row;
-/// * the guessed rows' slacks come from the `k x k` system of the check (module `guess`), not
-///   from products with `x`.
 ///
 /// Changed data is always checked in full. A test walks through every kind of change (a
 /// right-hand side, a row's entries, a bound, a row or bound switched off or on, a row turning
@@ -249,7 +247,6 @@ impl ActiveSetSolver {
             self.preferred[id] = true;
         }
         let tol = Tolerances {
-            primal: self.settings.primal_tol,
             dual: self.settings.dual_tol,
         };
         let ok = self.guess.try_solve(
