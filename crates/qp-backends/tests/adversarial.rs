@@ -118,9 +118,12 @@ const ANGLES: [f64; 5] = [1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
 /// bind. When `hard`, a base row may get a companion turned by 1e-6 to 1e-10 rad, or a nearly
 /// opposed one (1e-3 to 1e-5 rad, a thin wedge whose apex needs huge multipliers), and every row
 /// is scaled by 1e-6 to 1e6; otherwise the only companions are exact duplicates, all of norm 1
-/// (well-conditioned data, for the comparison with Clarabel). Half of the problems get an
-/// equality through `xc`, half get some finite bounds.
-fn random_problem(rng: &mut SplitMix64, hard: bool) -> Problem {
+/// (well-conditioned data, for the comparison with Clarabel). The problems get 0 to 2 equalities
+/// through `xc` (when `hard`, each may get a companion turned by 1e-2 to 1e-6 rad), half get some
+/// finite bounds. Also returns whether `x` is well determined: not so with nearly parallel
+/// equalities, along whose intersection answers within the primal tolerance may differ by
+/// `primal_tol / angle`.
+fn random_problem(rng: &mut SplitMix64, hard: bool) -> (Problem, bool) {
     let n = 4 + (rng.next_u64() % 6) as usize;
     let dense = rng.next_u64().is_multiple_of(2);
     let mut p = vec![0.0; n * n];
@@ -185,9 +188,17 @@ fn random_problem(rng: &mut SplitMix64, hard: bool) -> Problem {
         let h = s * (dotp(&u, &xc) + off);
         prob = prob.leq(&g, h);
     }
-    if rng.next_u64().is_multiple_of(2) {
+    let mut x_determined = true;
+    for _ in 0..rng.next_u64() % 3 {
         let u = random_unit(rng, n);
         prob = prob.eq(&u, dotp(&u, &xc));
+        if hard && rng.next_u64().is_multiple_of(3) {
+            // A nearly parallel equality through the same point.
+            let a = ANGLES[(rng.next_u64() % 5) as usize] * 1e4;
+            let w = turned(rng, &u, a);
+            prob = prob.eq(&w, dotp(&w, &xc));
+            x_determined = false;
+        }
     }
     if rng.next_u64().is_multiple_of(2) {
         let lb: Vec<f64> = (0..n)
@@ -210,7 +221,7 @@ fn random_problem(rng: &mut SplitMix64, hard: bool) -> Problem {
             .collect();
         prob = prob.bounds(lb, ub);
     }
-    prob
+    (prob, x_determined)
 }
 
 /// One random change between two solves; returns its kind: 0 a right-hand side moves by 1e-9 to
@@ -225,7 +236,7 @@ fn mutate(
     hard: bool,
 ) -> usize {
     let n = prob.n;
-    let kind = (rng.next_u64() % 8) as usize;
+    let kind = (rng.next_u64() % 10) as usize;
     let m = prob.m_ineq();
     let pick = |rng: &mut SplitMix64, len: usize| (rng.next_u64() % len as u64) as usize;
     match kind {
@@ -278,6 +289,36 @@ fn mutate(
             if s.is_finite() && prob.g[i * n..(i + 1) * n].iter().any(|&v| v != 0.0) {
                 prob.g[i * n..(i + 1) * n].iter_mut().for_each(|v| *v *= s);
                 prob.h[i] *= s;
+            }
+        }
+        8 => {
+            // A row keeps one entry only (a single-variable row) or gets its entries back.
+            let i = pick(rng, m);
+            let j = pick(rng, n);
+            let row = &mut prob.g[i * n..(i + 1) * n];
+            if row.iter().filter(|&&v| v != 0.0).count() > 1 {
+                for (k, v) in row.iter_mut().enumerate() {
+                    if k != j {
+                        *v = 0.0;
+                    }
+                }
+            } else {
+                row.copy_from_slice(&base.g[i * n..(i + 1) * n]);
+                prob.h[i] = base.h[i];
+            }
+        }
+        9 => {
+            // P switches between base's and its diagonal.
+            if prob.p == base.p {
+                for r in 0..n {
+                    for c in 0..n {
+                        if r != c {
+                            prob.p[r * n + c] = 0.0;
+                        }
+                    }
+                }
+            } else {
+                prob.p.copy_from_slice(&base.p);
             }
         }
         _ => {}
@@ -335,19 +376,20 @@ fn inf_norm(x: &[f64]) -> f64 {
     x.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
 }
 
-/// Runs `count` random warm-started sequences of 40 solves (module `random_problem`, `mutate`) from
-/// seeds `seed0..seed0 + count` and checks every solve against a fresh cold one: every warm
-/// `Optimal` meets the contract and the KKT conditions; the statuses agree unless the `Optimal`
-/// side's `|x|_inf` exceeds 1e6 (thin wedges of nearly opposed rows whose apex lies ~1e16 away,
-/// where both answers are at the edge of double precision); `x` agrees to `1e-5 (1 + |x|_inf)`
-/// (answers within the primal tolerance of rows at angles down to 1e-10 may legitimately differ
-/// by much more than the tolerance; 1e-6 was the largest difference seen in 120,000 solves).
-/// Returns how many warm solves took the guess (no dual iteration).
+/// Runs `count` random warm-started sequences of 40 solves (see `random_problem` and `mutate`)
+/// from seeds `seed0..seed0 + count` and checks every solve against a fresh cold one: every
+/// `Optimal` answer, warm or cold, meets the contract and the KKT conditions; the statuses agree
+/// unless the `Optimal` side's `|x|_inf` exceeds 1e6 (thin wedges of nearly opposed rows whose
+/// apex lies ~1e16 away, where both answers are at the edge of double precision); where `x` is
+/// well determined (see `random_problem`) it agrees to `1e-5 (1 + |x|_inf)` (answers within the
+/// primal tolerance of rows at angles down to 1e-10 rad may legitimately differ by more than the
+/// tolerance; 1e-6 was the largest difference seen in 200,000 solves). Returns how many warm
+/// solves were `Optimal` from the guess (no dual iteration).
 fn run_sequences(seed0: u64, count: u64) -> usize {
     let mut guesses = 0;
     for seed in seed0..seed0 + count {
         let mut rng = SplitMix64::new(0xadd0_0000 + seed);
-        let base = random_problem(&mut rng, true);
+        let (base, x_determined) = random_problem(&mut rng, true);
         let alt = alternative_rhs(&base);
         let mut prob = base.clone();
         let mut warm = ActiveSetSolver::new(prob.dims(), ActiveSetSettings::default()).unwrap();
@@ -370,7 +412,7 @@ fn run_sequences(seed0: u64, count: u64) -> usize {
             }
             match (info.status, info_c.status) {
                 (QpStatus::Optimal, QpStatus::Optimal) => assert!(
-                    same_x(&sol.x, &sol_c.x, 1e-5),
+                    !x_determined || same_x(&sol.x, &sol_c.x, 1e-5),
                     "{what}: warm {:?} vs cold {:?}",
                     sol.x,
                     sol_c.x
@@ -396,13 +438,15 @@ fn run_sequences(seed0: u64, count: u64) -> usize {
 
 /// Random warm-started sequences over problems with nearly parallel rows (angles 1e-6 to 1e-10
 /// rad), thin wedges of nearly opposed rows (multipliers up to 1e16), duplicated rows, rows of norm
-/// 1e-6 to 1e6, an equality and bounds; between solves a right-hand side moves by 1e-9 to 1e-3 of
-/// the row's norm, the right-hand sides alternate between two sets, a row's entries change by
-/// 1e-7, `P` changes (`D P D`), a row turns all-zero (also while active) or back, `q` moves, a row
-/// is rescaled by 1e-6 to 1e6. Guards the warm-start check: with the guessed rows' slacks taken
-/// from the `k x k` system instead of the computed `x`, 41 of these 8,000 solves were `Optimal`
-/// with rows violated by up to 2.8e5 times the tolerance; with the Gram factor of a shorter guess
-/// taken as valid for a longer one at the same epoch, one was `Optimal` with `x` off by 2.2.
+/// 1e-6 to 1e6, equalities (nearly parallel ones too) and bounds; between solves a right-hand side
+/// moves by 1e-9 to 1e-3 of the row's norm, the right-hand sides alternate between two sets, a
+/// row's entries change by 1e-7, `P` changes (`D P D`, or dense to diagonal and back), a row turns
+/// all-zero (also while active) or single-variable or back, `q` moves, a row is rescaled by 1e-6
+/// to 1e6. Guards the warm-start check: with the guessed rows' slacks taken from the `k x k`
+/// system instead of the computed `x`, solves came back `Optimal` with rows violated by up to
+/// 2.8e5 times the tolerance (41 of 8,000 solves of an earlier version of these sequences); with
+/// the Gram factor of a shorter guess taken as valid for a longer one at the same epoch, one was
+/// `Optimal` with `x` off by 2.2.
 #[test]
 fn random_warm_sequences_keep_the_contract() {
     let guesses = run_sequences(0, 200);
@@ -507,7 +551,7 @@ fn well_conditioned_warm_sequences_agree_with_clarabel() {
     let mut compared = 0;
     for seed in 0..40 {
         let mut rng = SplitMix64::new(0xc1a7_0000 + seed);
-        let base = random_problem(&mut rng, false);
+        let (base, _) = random_problem(&mut rng, false);
         let alt = alternative_rhs(&base);
         let mut prob = base.clone();
         let mut warm = ActiveSetSolver::new(prob.dims(), ActiveSetSettings::default()).unwrap();
