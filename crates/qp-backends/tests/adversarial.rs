@@ -376,15 +376,54 @@ fn inf_norm(x: &[f64]) -> f64 {
     x.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
 }
 
+/// A warm solve's `status` and `sol` against a fresh cold solve of `prob`: every `Optimal` answer,
+/// warm or cold, meets the contract and the KKT conditions ([`assert_optimal_answer`]); the
+/// statuses agree unless the `Optimal` side's `|x|_inf` exceeds 1e6 (thin wedges of nearly
+/// opposed rows whose apex lies ~1e16 away, where both answers are at the edge of double
+/// precision); where `x` is well determined (see `random_problem`) it agrees to
+/// `1e-5 (1 + |x|_inf)` (answers within the primal tolerance of rows at angles down to 1e-10 rad
+/// may legitimately differ by more than the tolerance; 1e-6 was the largest difference seen in
+/// 200,000 solves).
+fn assert_matches_cold(
+    what: &str,
+    prob: &Problem,
+    x_determined: bool,
+    status: QpStatus,
+    sol: &QpSolution,
+) {
+    let (info_c, sol_c) = prob.solve_with::<ActiveSetSolver>(cold());
+    if status == QpStatus::Optimal {
+        assert_optimal_answer(what, prob, sol);
+    }
+    if info_c.status == QpStatus::Optimal {
+        assert_optimal_answer(&format!("{what} (cold)"), prob, &sol_c);
+    }
+    match (status, info_c.status) {
+        (QpStatus::Optimal, QpStatus::Optimal) => assert!(
+            !x_determined || same_x(&sol.x, &sol_c.x, 1e-5),
+            "{what}: warm {:?} vs cold {:?}",
+            sol.x,
+            sol_c.x
+        ),
+        (QpStatus::Optimal, other) => {
+            assert!(
+                inf_norm(&sol.x) > 1e6,
+                "{what}: warm optimal, cold {other:?}"
+            )
+        }
+        (other, QpStatus::Optimal) => {
+            assert!(
+                inf_norm(&sol_c.x) > 1e6,
+                "{what}: warm {other:?}, cold optimal"
+            )
+        }
+        (a, b) => assert_eq!(a, b, "{what}"),
+    }
+}
+
 /// Runs `count` random warm-started sequences of 40 solves (see `random_problem` and `mutate`)
-/// from seeds `seed0..seed0 + count` and checks every solve against a fresh cold one: every
-/// `Optimal` answer, warm or cold, meets the contract and the KKT conditions; the statuses agree
-/// unless the `Optimal` side's `|x|_inf` exceeds 1e6 (thin wedges of nearly opposed rows whose
-/// apex lies ~1e16 away, where both answers are at the edge of double precision); where `x` is
-/// well determined (see `random_problem`) it agrees to `1e-5 (1 + |x|_inf)` (answers within the
-/// primal tolerance of rows at angles down to 1e-10 rad may legitimately differ by more than the
-/// tolerance; 1e-6 was the largest difference seen in 200,000 solves). Returns how many warm
-/// solves were `Optimal` from the guess (no dual iteration).
+/// from seeds `seed0..seed0 + count`, each solve checked by [`assert_matches_cold`]. Returns how
+/// many warm solves were `Optimal` from the guess (no dual iteration).
 fn run_sequences(seed0: u64, count: u64) -> usize {
     let mut guesses = 0;
     for seed in seed0..seed0 + count {
@@ -402,35 +441,10 @@ fn run_sequences(seed0: u64, count: u64) -> usize {
             };
             let what = format!("seed {seed} step {step} change {kind:?}");
             let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
-            let (info_c, sol_c) = prob.solve_with::<ActiveSetSolver>(cold());
             if info.status == QpStatus::Optimal {
                 guesses += usize::from(info.iterations == 0);
-                assert_optimal_answer(&what, &prob, &sol);
             }
-            if info_c.status == QpStatus::Optimal {
-                assert_optimal_answer(&format!("{what} (cold)"), &prob, &sol_c);
-            }
-            match (info.status, info_c.status) {
-                (QpStatus::Optimal, QpStatus::Optimal) => assert!(
-                    !x_determined || same_x(&sol.x, &sol_c.x, 1e-5),
-                    "{what}: warm {:?} vs cold {:?}",
-                    sol.x,
-                    sol_c.x
-                ),
-                (QpStatus::Optimal, other) => {
-                    assert!(
-                        inf_norm(&sol.x) > 1e6,
-                        "{what}: warm optimal, cold {other:?}"
-                    )
-                }
-                (other, QpStatus::Optimal) => {
-                    assert!(
-                        inf_norm(&sol_c.x) > 1e6,
-                        "{what}: warm {other:?}, cold optimal"
-                    )
-                }
-                (a, b) => assert_eq!(a, b, "{what}"),
-            }
+            assert_matches_cold(&what, &prob, x_determined, info.status, &sol);
         }
     }
     guesses
@@ -577,4 +591,69 @@ fn well_conditioned_warm_sequences_agree_with_clarabel() {
         }
     }
     assert!(compared > 400, "only {compared} optimal solves compared");
+}
+
+/// Warm solves interleaved with rejected input and with arbitrary warm-start guesses: a solve that
+/// fails validation (a NaN in a row of `G` or `A` part-way through the rows, in `h`, a `P` that is
+/// not positive definite) may have updated some caches before it stopped, and a guess given by
+/// [`WarmStart::warm_start_from`] may claim any rows active (dependent ones, more than `n`, rows
+/// switched off). Every following good solve must still meet the contract and agree with a cold
+/// one ([`assert_matches_cold`]).
+#[test]
+fn rejected_input_and_arbitrary_guesses_leave_no_trace() {
+    use qp_backends::{BoundState, WarmStart};
+    for seed in 0..150 {
+        let mut rng = SplitMix64::new(0xbad0_0000 + seed);
+        let (base, x_determined) = random_problem(&mut rng, true);
+        let alt = alternative_rhs(&base);
+        let mut prob = base.clone();
+        let mut warm = ActiveSetSolver::new(prob.dims(), ActiveSetSettings::default()).unwrap();
+        let mut sol = QpSolution::new(prob.dims());
+        for step in 0..30 {
+            let kind = mutate(&mut rng, &mut prob, (&base, &alt), true);
+            let what = format!("seed {seed} step {step} change {kind}");
+            match rng.next_u64() % 6 {
+                0 => {
+                    let mut bad = prob.clone();
+                    let i = (rng.next_u64() % bad.g.len() as u64) as usize;
+                    bad.g[i] = f64::NAN;
+                    // Rows after the bad one change too: the solve stops in the middle of them.
+                    for v in &mut bad.g[i + 1..] {
+                        *v *= 1.5;
+                    }
+                    assert!(warm.solve(&bad.as_ref(), &mut sol).is_err(), "{what}");
+                }
+                1 => {
+                    let mut bad = prob.clone();
+                    bad.h[0] = f64::NAN;
+                    for (g, b) in bad.g.iter_mut().zip(&base.g) {
+                        *g = 0.5 * (*g + b);
+                    }
+                    assert!(warm.solve(&bad.as_ref(), &mut sol).is_err(), "{what}");
+                }
+                2 => {
+                    // Twice P with its last pivot negative: found after the others were factored.
+                    let mut bad = prob.clone();
+                    bad.p.iter_mut().for_each(|v| *v *= 2.0);
+                    let last = bad.p.len() - 1;
+                    bad.p[last] = -1.0;
+                    assert!(warm.solve(&bad.as_ref(), &mut sol).is_err(), "{what}");
+                }
+                3 => {
+                    let mut guess = QpSolution::new(prob.dims());
+                    for a in &mut guess.active_ineq {
+                        *a = rng.next_u64().is_multiple_of(2);
+                    }
+                    for b in &mut guess.active_box {
+                        *b = [BoundState::Free, BoundState::Lower, BoundState::Upper]
+                            [(rng.next_u64() % 3) as usize];
+                    }
+                    warm.warm_start_from(&guess);
+                }
+                _ => {}
+            }
+            let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
+            assert_matches_cold(&what, &prob, x_determined, info.status, &sol);
+        }
+    }
 }
