@@ -228,7 +228,9 @@ fn random_problem(rng: &mut SplitMix64, hard: bool) -> (Problem, bool) {
 /// 1e-3 of its row's norm, 1 the right-hand sides switch between `base`'s and `alt`, 2 a row's
 /// entries change by up to 1e-7 relative, 3 `P` becomes `D P D`, 4 a row turns all-zero (with a
 /// right-hand side that holds) or back to `base`'s, 5 `q` moves, 6 (only when `hard`) a row and
-/// its right-hand side are rescaled to norm 1e-6 to 1e6, 7 nothing.
+/// its right-hand side are rescaled to norm 1e-6 to 1e6, 7 nothing, 8 a row keeps one entry only or
+/// gets its entries back, 9 `P` switches between `base`'s and its diagonal, 10 a variable is fixed
+/// by its bounds (`lb = ub`) or gets `base`'s back.
 fn mutate(
     rng: &mut SplitMix64,
     prob: &mut Problem,
@@ -236,7 +238,7 @@ fn mutate(
     hard: bool,
 ) -> usize {
     let n = prob.n;
-    let kind = (rng.next_u64() % 10) as usize;
+    let kind = (rng.next_u64() % 11) as usize;
     let m = prob.m_ineq();
     let pick = |rng: &mut SplitMix64, len: usize| (rng.next_u64() % len as u64) as usize;
     match kind {
@@ -319,6 +321,21 @@ fn mutate(
                 }
             } else {
                 prob.p.copy_from_slice(&base.p);
+            }
+        }
+        10 => {
+            // A variable fixed by its bounds (lb = ub), or its bounds back to base's.
+            let i = pick(rng, n);
+            match (&mut prob.lb, &mut prob.ub) {
+                (Some(lb), Some(ub)) if lb[i] == ub[i] => {
+                    lb[i] = base.lb.as_ref().unwrap()[i];
+                    ub[i] = base.ub.as_ref().unwrap()[i];
+                }
+                (Some(lb), Some(ub)) => {
+                    let v = rng.uniform(-1.0, 1.0);
+                    (lb[i], ub[i]) = (v, v);
+                }
+                _ => {}
             }
         }
         _ => {}
@@ -456,7 +473,7 @@ fn run_sequences(seed0: u64, count: u64) -> usize {
 /// moves by 1e-9 to 1e-3 of the row's norm, the right-hand sides alternate between two sets, a
 /// row's entries change by 1e-7, `P` changes (`D P D`, or dense to diagonal and back), a row turns
 /// all-zero (also while active) or single-variable or back, `q` moves, a row is rescaled by 1e-6
-/// to 1e6. Guards the warm-start check: with the guessed rows' slacks taken from the `k x k`
+/// to 1e6, a variable is fixed by `lb = ub`. Guards the warm-start check: with the guessed rows' slacks taken from the `k x k`
 /// system instead of the computed `x`, solves came back `Optimal` with rows violated by up to
 /// 2.8e5 times the tolerance (41 of 8,000 solves of an earlier version of these sequences); with
 /// the Gram factor of a shorter guess taken as valid for a longer one at the same epoch, one was
