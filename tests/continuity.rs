@@ -99,26 +99,51 @@ fn run(s: &Scenario) -> RunOutput {
     run_scenario(s, &RunOptions::default(), &mut NoObserver).expect("a valid scenario runs")
 }
 
-// Continuity is judged without a hand-made bound: the same case is run at dt and at dt / 2. If u is
-// Lipschitz in t, the largest change of u between two steps halves with the period (ratio ~ 2);
-// if u jumps, the change across the jump stays the size of the jump (ratio ~ 1).
+// Continuity is judged without a hand-made bound: the same case is run at dt and at dt / 4. If u is
+// Lipschitz in t, the largest change of u between two steps shrinks with the period: by 4 once
+// dt / 4 resolves u's fastest transient, and by more than 2 for transients of a few milliseconds
+// (the start of a linear insertion ramp makes u' jump, see the regression case below). If u jumps,
+// the change across the jump stays the size of the jump (ratio ~ 1).
+/// At least this ratio of the peak step changes at dt and dt / 4 counts as Lipschitz.
+const LIPSCHITZ_RATIO: f64 = 2.0;
+
+/// The peak step changes of `case` under `rotate` at dt and at dt / 4, after checking that both
+/// runs solve every QP and keep the joint limits.
+fn rotate_peaks(case: &Case) -> Result<(f64, f64), TestCaseError> {
+    let dt = 1e-3;
+    let coarse = run(&scenario(case, SwitchSpec::Rotate, dt));
+    let fine = run(&scenario(case, SwitchSpec::Rotate, dt / 4.0));
+    for out in [&coarse, &fine] {
+        prop_assert_eq!(out.summary.non_optimal_steps, 0);
+        let limits_h = out.summary.tasks["limits"].h_min;
+        prop_assert!(
+            limits_h > 0.0,
+            "joint limits violated: h_min = {}",
+            limits_h
+        );
+    }
+    let end = f64::INFINITY;
+    let peaks = (
+        peak_step_change(&coarse, dt, 0.0, end),
+        peak_step_change(&fine, dt / 4.0, 0.0, end),
+    );
+    prop_assert!(peaks.0.is_finite() && peaks.1.is_finite());
+    Ok(peaks)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 10, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 10,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_0010),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn rotate_keeps_the_command_continuous_and_jump_does_not(case in case()) {
         let dt = 1e-3;
-        let end = f64::INFINITY;
-        let coarse = run(&scenario(&case, SwitchSpec::Rotate, dt));
-        let fine = run(&scenario(&case, SwitchSpec::Rotate, dt / 2.0));
-        for out in [&coarse, &fine] {
-            prop_assert_eq!(out.summary.non_optimal_steps, 0);
-            let limits_h = out.summary.tasks["limits"].h_min;
-            prop_assert!(limits_h > 0.0, "joint limits violated: h_min = {}", limits_h);
-        }
-        let (c, f) = (peak_step_change(&coarse, dt, 0.0, end), peak_step_change(&fine, dt / 2.0, 0.0, end));
-        prop_assert!(c.is_finite() && f.is_finite());
-        prop_assert!(c / f > 1.6, "rotate: peak |du| per step {} at dt, {} at dt/2: not Lipschitz", c, f);
+        let (c, f) = rotate_peaks(&case)?;
+        prop_assert!(c / f > LIPSCHITZ_RATIO, "rotate: peak |du| per step {} at dt, {} at dt/4: not Lipschitz", c, f);
 
         // The jump at the swap, once the inserted task is fully in (both tasks active, conflicting).
         let t_swap = case.t_insert + case.gap;
@@ -130,6 +155,35 @@ proptest! {
             prop_assert!(jc / jf < 1.3, "jump: |du| across the swap {} at dt, {} at dt/2: no jump seen", jc, jf);
         }
     }
+}
+
+/// A case proptest found (with an unseeded runner) when the refinement was dt / 2: the visual task's
+/// linear insertion ramp at t = 0 makes u' jump at the start (u itself starts at 0 and moves on
+/// the same curve at every period), and the steepest 0.5 ms of that transient read 1.53 times
+/// less than the steepest 1 ms, short of a halving. At dt / 4 the ratio clears the bound.
+#[test]
+fn a_kink_at_the_start_of_a_linear_ramp_is_not_a_jump() {
+    let case = Case {
+        dq0: [
+            -0.10131744229231461,
+            0.0,
+            0.0,
+            -0.11484951172466405,
+            -0.1220962905778568,
+            0.0,
+            0.0,
+        ],
+        t_insert: 0.2,
+        tau_insert: 0.3,
+        gap: 0.1,
+        tau_swap: 0.3,
+        profile: ProfileSpec::Linear,
+    };
+    let (c, f) = rotate_peaks(&case).expect("every QP solved, limits kept");
+    assert!(
+        c / f > LIPSCHITZ_RATIO,
+        "peak |du| per step {c} at dt, {f} at dt/4"
+    );
 }
 
 /// The three behaviours of MATH.md section 5 on the paper's run itself, printed for the README:

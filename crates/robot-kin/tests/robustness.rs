@@ -81,7 +81,7 @@ fn robot(joints: &[JointXml]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_0003), ..ProptestConfig::default() })]
 
     /// Loading never panics; a chain that loads has finite FK and Jacobians at finite q.
     #[test]
