@@ -674,3 +674,58 @@ fn rejected_input_and_arbitrary_guesses_leave_no_trace() {
         }
     }
 }
+/// A thin wedge: two rows of norm 1e-3 at 1e-5 rad from opposite (found by a seeded search), both
+/// active at the optimum with multipliers of 2e11. Solved twice, the second time from the guess.
+/// Guards the warm-start check: with the guessed rows' slacks taken from the `k x k` system, the
+/// guess was accepted with `G0` violated by 17.5 times the tolerance (`x` off by ~3e-4 in
+/// `|x| ~ 2e3`), because the rounding of forming `x = x0 + X lambda` with `|lambda| ~ 1e11` was
+/// not seen.
+#[test]
+fn a_thin_wedge_with_huge_multipliers_is_checked_on_x() {
+    let diag = [
+        1.9163345287835643,
+        2.5341347935865666,
+        1.1948163077736296,
+        1.7966503201213349,
+        2.35812576804797,
+        1.7877524371424147,
+    ];
+    let q = vec![
+        -0.09149392332386697,
+        0.8630732933151162,
+        0.5044513964860362,
+        0.1615626341031129,
+        -0.532931867983395,
+        0.1710236001293537,
+    ];
+    let g0 = [
+        0.000159195581932504,
+        -0.0004428275500505588,
+        0.0005793592369142711,
+        -4.762266602477783e-5,
+        -0.00036190823550283157,
+        -0.0005564691482619897,
+    ];
+    let g1 = [
+        -0.00015919317034066474,
+        0.00044284008888862493,
+        -0.0005793652191317295,
+        4.7642221043702326e-5,
+        0.0003618915426582594,
+        0.0005564628138311617,
+    ];
+    let prob = Problem::diagonal(&diag, q)
+        .leq(&g0, 0.0)
+        .leq(&g1, -8.991769416397307e-5);
+    let mut warm = ActiveSetSolver::new(prob.dims(), ActiveSetSettings::default()).unwrap();
+    let mut sol = QpSolution::new(prob.dims());
+    for what in ["first solve", "second solve (from the guess)"] {
+        let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
+        assert_eq!(info.status, QpStatus::Optimal, "{what}");
+        assert!(
+            sol.active_ineq.iter().all(|&a| a),
+            "{what}: both rows active"
+        );
+        assert_matches_cold(what, &prob, true, info.status, &sol);
+    }
+}
