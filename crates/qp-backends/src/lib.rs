@@ -79,8 +79,8 @@
 //!
 //! | path | instructions / solve |
 //! |------|------|
-//! | `warm`: right-hand sides change, rows do not | 3,095 |
-//! | `moving`: the task rows' entries change too (a moving robot) | 6,151 |
+//! | `warm`: right-hand sides change, rows do not | 3,076 |
+//! | `moving`: the task rows' entries change too (a moving robot) | 6,132 |
 //! | `cold`: warm start off, 4 dual iterations | 9,001 |
 //!
 //! (The criterion medians below were measured on the code before the guessed rows were checked

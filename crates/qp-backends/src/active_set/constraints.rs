@@ -409,8 +409,10 @@ impl Constraints {
                 Shape::Dense { offset } => dot(&self.rows[offset..offset + n], x),
                 Shape::Unit { index, sign } => sign * x[index],
             };
-            let (slack, allowed) = (value - c.rhs, tol * (1.0 + c.rhs.abs()));
-            slack >= -allowed && (!equal || slack <= allowed)
+            let slack = value - c.rhs;
+            // The violation to compare: `-slack`, or `|slack|` for a row held with equality.
+            let violation = if equal { slack.abs() } else { -slack };
+            violation <= tol * (1.0 + c.rhs.abs())
         })
     }
 
