@@ -113,7 +113,8 @@ fn turned(rng: &mut SplitMix64, u: &[f64], angle: f64) -> Vec<f64> {
 const SCALES: [f64; 5] = [1e-6, 1e-3, 1.0, 1e3, 1e6];
 const ANGLES: [f64; 5] = [1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
 
-/// A random strictly convex problem (4 to 9 variables; `P` diagonal or dense) whose `2..=5` base
+/// A random strictly convex problem (4 to 9 variables; `P` diagonal or dense, it and `q` scaled by
+/// 1e-6 to 1e6, which scales the multipliers against the absolute `dual_tol`) whose `2..=5` base
 /// rows pass through one point `xc` and are violated at the unconstrained minimiser, so that they
 /// bind. When `hard`, a base row may get a companion turned by 1e-6 to 1e-10 rad, or a nearly
 /// opposed one (1e-3 to 1e-5 rad, a thin wedge whose apex needs huge multipliers), and every row
@@ -146,6 +147,9 @@ fn random_problem(rng: &mut SplitMix64, hard: bool) -> (Problem, bool) {
     let q: Vec<f64> = (0..n)
         .map(|i| -(0..n).map(|j| p[i * n + j] * far[j]).sum::<f64>())
         .collect();
+    let f = 10f64.powi((rng.next_u64() % 13) as i32 - 6);
+    let p: Vec<f64> = p.iter().map(|v| v * f).collect();
+    let q: Vec<f64> = q.iter().map(|v| v * f).collect();
     let mut prob = Problem::new(p, q);
     let m_base = 2 + (rng.next_u64() % 4) as usize;
     let mut units = Vec::new();
