@@ -83,8 +83,8 @@ impl GuessCheck {
 
     /// Solves over the rows `ids` (equalities first, `n_eq` of them) from `start`: writes the
     /// minimiser into `x`, the multipliers into `lambda` and returns `true` when the Gram factor
-    /// exists and no inequality's multiplier is below `-tol.dual` (nor NaN). The caller then checks
-    /// every row on `x`.
+    /// exists, every multiplier is finite and no inequality's is below `-tol.dual`. The caller then
+    /// checks every row on `x`.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn try_solve(
         &mut self,
