@@ -18,6 +18,7 @@ use test_kit::SplitMix64;
 /// The backend's default `primal_tol`, which the contract is stated in.
 const PRIMAL_TOL: f64 = 1e-9;
 
+/// The default settings without warm start.
 fn cold() -> ActiveSetSettings {
     ActiveSetSettings {
         warm_start: false,
@@ -25,9 +26,11 @@ fn cold() -> ActiveSetSettings {
     }
 }
 
+/// Euclidean norm.
 fn norm(v: &[f64]) -> f64 {
     v.iter().map(|a| a * a).sum::<f64>().sqrt()
 }
+/// Dot product.
 fn dotp(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -90,6 +93,7 @@ fn contract_ratio(prob: &Problem, x: &[f64], tol: f64) -> (f64, String) {
     worst
 }
 
+/// A random unit vector of length `n`.
 fn random_unit(rng: &mut SplitMix64, n: usize) -> Vec<f64> {
     let v: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
     let s = norm(&v);
@@ -393,6 +397,7 @@ fn alternative_rhs(prob: &Problem) -> Vec<f64> {
         .collect()
 }
 
+/// `|x|_inf`.
 fn inf_norm(x: &[f64]) -> f64 {
     x.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
 }
