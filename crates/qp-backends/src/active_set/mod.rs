@@ -133,7 +133,10 @@ impl ActiveSetSettings {
 ///
 /// # Statuses and `x`
 ///
-/// * `Optimal`: `x` satisfies every row within `primal_tol * (1 + |b|)` (normalised rows).
+/// * `Optimal`: `x` satisfies every row within `primal_tol * (1 + |b|)` (normalised rows), up
+///   to the rounding of `x` itself: when the unconstrained minimiser `x0 = -P^{-1} q` is much
+///   larger than the right-hand sides (seen with `|q| ~ 1e8`, `|b| ~ 1`), a row can miss by about
+///   `eps * |x0|`, a few times that tolerance, on the cold path as on the warm one.
 /// * `Infeasible`: `x` is the last iterate (the optimum over the working set at the moment the
 ///   contradiction was found), or `-P^{-1} q` when an all-zero row fails.
 /// * `IterationLimit` (after `max_iter` working-set changes, the guard against cycling on degenerate
