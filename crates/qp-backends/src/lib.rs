@@ -83,22 +83,22 @@
 //! | `moving`: the task rows' entries change too (a moving robot) | 6,132 |
 //! | `cold`: warm start off, 4 dual iterations | 9,001 |
 //!
-//! (The criterion medians below were measured on the code before the guessed rows were checked
-//! on `x` again, at 2,986 / 6,108 / 9,002 instructions per solve.)
-//!
 //! `cargo bench -p qp-backends --bench solve --all-features -- --warm-up-time 1 --measurement-time 3`,
-//! the controller's QP (7 + 3 variables, 5 rows, 7 bounds), criterion medians over eight runs of
-//! the same code between 00:34 and 00:49 UTC on 2026-12-14, nothing else running:
+//! the controller's QP (7 + 3 variables, 5 rows, 7 bounds), criterion medians, nothing else
+//! running: eight runs between 00:34 and 00:49 UTC on 2026-12-14, of the code just before the
+//! guessed rows were checked on `x` again (2,986 / 6,108 / 9,002 instructions), and five runs of
+//! this code between 01:17 and 01:25 UTC, all with the machine at its slow speed (Clarabel's
+//! median 106 to 139 us there, 69 to 129 us in the eight):
 //!
-//! | bench | fastest run | slowest run | target |
+//! | bench | eight runs | five runs, this code | target |
 //! |---|---|---|---|
-//! | `controller/active-set-warm` | 0.231 us | 0.420 us | <= 0.5 us |
-//! | `controller/active-set-warm-moving` | 0.394 us | 0.928 us | |
-//! | `controller/active-set-cold` | 0.615 us | 1.26 us | <= 1.5 us |
-//! | `controller/clarabel` | 69.3 us | 129 us | |
+//! | `controller/active-set-warm` | 0.231 to 0.420 us | 0.293 to 0.483 us | <= 0.5 us |
+//! | `controller/active-set-warm-moving` | 0.394 to 0.928 us | 0.555 to 1.02 us | |
+//! | `controller/active-set-cold` | 0.615 to 1.26 us | 1.21 to 1.37 us | <= 1.5 us |
+//! | `controller/clarabel` | 69.3 to 129 us | 106 to 139 us | |
 //!
-//! Both targets hold in all eight runs. Active-set / Clarabel within each run: 1/216 to 1/338
-//! warm, 1/91 to 1/122 cold.
+//! Both targets hold in all thirteen runs. Active-set / Clarabel within each run: 1/216 to 1/444
+//! warm, 1/84 to 1/122 cold.
 //!
 //! What makes the warm path cheap: `P` and the rows compared bit for bit (`memcmp`); only
 //! changed rows normalised again, their finiteness taken from that pass; the constraint list
