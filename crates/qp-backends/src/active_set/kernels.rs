@@ -1,9 +1,10 @@
 //! Plain-loop kernels over contiguous slices. At the sizes of a control QP (n ~ 10) these beat
 //! calling a general dense routine, whose dispatch costs more than the arithmetic.
 
-/// `a . b` over the common length.
+/// `a . b` for slices of equal length (the pairwise tail pairs the last entries of each).
 #[inline]
 pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len(), "dot of slices of different lengths");
     let mut acc = [0.0_f64; 2];
     let mut ca = a.chunks_exact(2);
     let mut cb = b.chunks_exact(2);
