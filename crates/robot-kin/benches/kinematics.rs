@@ -4,28 +4,23 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{IsometryMatrix3, Matrix2xX, Matrix6xX, Point3, Translation3};
-use robot_kin::{panda, Camera, KinematicsCache, SerialChain};
+mod panda_camera;
+
+use nalgebra::{Matrix2xX, Matrix6xX};
+use panda_camera::PandaCamera;
+use robot_kin::panda;
 
 fn kinematics(c: &mut Criterion) {
-    let chain = SerialChain::panda();
-    let mut cache = KinematicsCache::new(&chain);
+    let PandaCamera {
+        chain,
+        mut cache,
+        camera,
+        point,
+    } = PandaCamera::new();
     let mut jacobian = Matrix6xX::zeros(chain.dof());
     let mut image = Matrix2xX::zeros(chain.dof());
     let tip = chain.tip_frame();
-    let camera = Camera::new(
-        chain
-            .frame(
-                panda::FLANGE_LINK,
-                IsometryMatrix3::from_parts(Translation3::new(0.05, 0.0, 0.05), Default::default()),
-            )
-            .expect("flange is on the chain"),
-    );
     let q = panda::READY;
-    chain.forward(&q, &mut cache).expect("valid q");
-    // A point 0.5 m in front of the camera at the ready pose.
-    let camera_pose = cache.pose(camera.frame()).expect("own frame");
-    let point = camera_pose * Point3::new(0.05, -0.03, 0.5);
 
     // The parts, for profiling: the forward pass alone, the Jacobian query alone.
     c.bench_function("panda_forward", |b| {

@@ -10,8 +10,8 @@
 //! ```
 //!
 //! The argument is the number of steps (default 10000); `rows` before it uses the row-major
-//! queries a controller uses instead ([`KinematicsCache::position_jacobian`] and
-//! [`Camera::image_jacobian_rows`]). The difference of two runs' totals over the difference of
+//! queries a controller uses instead ([`robot_kin::KinematicsCache::position_jacobian`] and
+//! [`robot_kin::Camera::image_jacobian_rows`]). The difference of two runs' totals over the difference of
 //! their step counts is the instruction count of one step without the set-up.
 
 // A command-line tool: it reports on stdout and stderr.
@@ -19,8 +19,12 @@
 
 use std::hint::black_box;
 
-use nalgebra::{IsometryMatrix3, Matrix2xX, Matrix6xX, Point3, Translation3};
-use robot_kin::{panda, Camera, KinematicsCache, SerialChain};
+#[path = "../benches/panda_camera/mod.rs"]
+mod panda_camera;
+
+use nalgebra::{Matrix2xX, Matrix6xX};
+use panda_camera::PandaCamera;
+use robot_kin::panda;
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -36,25 +40,18 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let chain = SerialChain::panda();
-    let mut cache = KinematicsCache::new(&chain);
+    let PandaCamera {
+        chain,
+        mut cache,
+        camera,
+        point,
+    } = PandaCamera::new();
     let mut jacobian = Matrix6xX::zeros(chain.dof());
     let mut image = Matrix2xX::zeros(chain.dof());
     let (mut position_rows, mut image_rows) =
         (vec![0.0; 3 * chain.dof()], vec![0.0; 2 * chain.dof()]);
     let tip = chain.tip_frame();
-    let camera = Camera::new(
-        chain
-            .frame(
-                panda::FLANGE_LINK,
-                IsometryMatrix3::from_parts(Translation3::new(0.05, 0.0, 0.05), Default::default()),
-            )
-            .expect("the flange is on the chain"),
-    );
     let mut q = panda::READY;
-    chain.forward(&q, &mut cache).expect("a valid q");
-    let camera_pose = cache.pose(camera.frame()).expect("its own frame");
-    let point = camera_pose * Point3::new(0.05, -0.03, 0.5);
     let mut checksum = 0.0;
     for k in 0..count {
         // 1 mrad per step on every joint (as at 1 kHz and 1 rad/s), back and forth over 0.1 rad.
