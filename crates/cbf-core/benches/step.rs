@@ -24,6 +24,23 @@ fn bench_step(c: &mut Criterion) {
     });
 }
 
+/// `step` followed by reading every task's row diagnostics (smallest row value, any row active),
+/// which the step leaves to be computed on request: what a loop that logs them pays.
+fn bench_step_and_reports(c: &mut Criterion) {
+    let mut ctl = controller();
+    let q = state();
+    ctl.step(&q, 0.0).unwrap();
+    c.bench_function("step_and_reports_paper_config", |b| {
+        b.iter(|| {
+            let info = ctl.step(black_box(&q), black_box(0.001)).unwrap();
+            let rows: (f64, bool) = ctl.reports().fold((f64::INFINITY, false), |acc, r| {
+                (acc.0.min(r.row_value_min()), acc.1 | r.any_active())
+            });
+            black_box((info.iterations, ctl.u()[0], rows))
+        })
+    });
+}
+
 /// The QP of the same step alone, solved by a second (warm-started) active-set solver: the share
 /// of `step` spent in the backend.
 fn bench_solve_only(c: &mut Criterion) {
@@ -44,5 +61,10 @@ fn bench_solve_only(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_step, bench_solve_only);
+criterion_group!(
+    benches,
+    bench_step,
+    bench_step_and_reports,
+    bench_solve_only
+);
 criterion_main!(benches);

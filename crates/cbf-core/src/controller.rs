@@ -9,15 +9,13 @@ use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMaj
 
 use crate::class_k::ClassK;
 use crate::error::{
-    check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError, StepError,
+    all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
+    StepError,
 };
-use crate::report::{FallbackReason, StepInfo, StepOutcome, TaskReport};
+use crate::report::{FallbackReason, RowsView, StepInfo, StepOutcome, TaskReport};
 use crate::system::{ControlAffine, Structure};
 use crate::task::{Criticality, Task, TaskRowsMut};
 use crate::well_formed::check_k;
-
-/// Relative tolerance under which a row counts as active (binding) in the diagnostics.
-const ACTIVE_TOLERANCE: f64 = 1e-7;
 
 /// Collects the system, the named tasks (in order) and the weights; [`ControllerBuilder::build`]
 /// then sizes every buffer and sets the solver up.
@@ -139,7 +137,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             let single = task
                 .single_state_rows()
                 .filter(|_| kinematic && soft.is_none());
-            let placement = match single {
+            match single {
                 Some(indices) => {
                     if indices.len() != count {
                         let source = Box::new(ConfigError::Dimension {
@@ -163,21 +161,13 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                             source,
                         });
                     }
-                    let first_bound = bound_rows.len();
                     bound_rows.extend(indices.iter().enumerate().map(|(r, &j)| (n_rows + r, j)));
-                    Placement::Bounds { first_bound }
                 }
-                None => {
-                    n_dense += count;
-                    Placement::Dense {
-                        first_qp_row: n_dense - count,
-                    }
-                }
-            };
+                None => n_dense += count,
+            }
             layout.push(TaskLayout {
                 rows: n_rows..n_rows + count,
                 soft,
-                placement,
             });
             n_rows += count;
         }
@@ -210,30 +200,21 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         {
             p[i * n_z + i] = 2.0 * w;
         }
+        let mut bound_input = vec![None; n_rows];
+        for &(r, j) in &bound_rows {
+            bound_input[r] = Some(j);
+        }
+        let dense_rows: Vec<_> = (layout.iter())
+            .flat_map(|lay| lay.rows.clone().map(|r| (r, lay.soft)))
+            .filter(|&(r, _)| bound_input[r].is_none())
+            .collect();
+        // The slack columns of G: -1 for the rows of soft tasks (the rest is written per step).
         let mut g = vec![0.0; m * n_z];
-        for lay in &layout {
-            if let (Some(s), Placement::Dense { first_qp_row }) = (lay.soft, lay.placement) {
-                for r in 0..lay.rows.len() {
-                    g[(first_qp_row + r) * n_z + n_u + s] = -1.0;
-                }
+        for (qp_row, &(_, soft)) in dense_rows.iter().enumerate() {
+            if let Some(s) = soft {
+                g[qp_row * n_z + n_u + s] = -1.0;
             }
         }
-        let mut row_places = Vec::with_capacity(n_rows);
-        for lay in &layout {
-            let bounds = match lay.placement {
-                Placement::Bounds { first_bound } => {
-                    Some(&bound_rows[first_bound..first_bound + lay.rows.len()])
-                }
-                Placement::Dense { .. } => None,
-            };
-            row_places.extend((0..lay.rows.len()).map(|r| RowPlace {
-                soft: lay.soft,
-                bound_input: bounds.map(|b| b[r].1),
-            }));
-        }
-        let dense_rows = (0..n_rows)
-            .filter(|&r| row_places[r].bound_input.is_none())
-            .collect();
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
         Ok(Controller {
@@ -245,7 +226,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             names: self.names,
             tasks: self.tasks,
             layout,
-            row_places,
+            bound_input,
             dense_rows,
             bound_rows,
             n_x,
@@ -261,8 +242,6 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             b: vec![0.0; n_rows],
             h: vec![0.0; n_rows],
             dh_dt: vec![0.0; n_rows],
-            row_value: vec![0.0; n_rows],
-            active: vec![false; n_rows],
             k,
             rho: vec![1.0; n_soft],
             p,
@@ -292,33 +271,12 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     }
 }
 
-/// Where a task's rows go in the QP.
-#[derive(Debug, Clone, Copy)]
-enum Placement {
-    /// General rows of `G z <= h`, starting at this QP row.
-    Dense { first_qp_row: usize },
-    /// Bounds on single inputs (safety rows on one variable of a kinematic system), listed in
-    /// `Controller::bound_rows` from this index on.
-    Bounds { first_bound: usize },
-}
-
-/// How one row enters the QP (for the passes over all rows).
-#[derive(Debug, Clone, Copy)]
-struct RowPlace {
-    /// The slack of its task (soft tasks).
-    soft: Option<usize>,
-    /// The input it bounds (single-variable safety rows passed as bounds), else `None` (a row
-    /// of `G`).
-    bound_input: Option<usize>,
-}
-
 #[derive(Debug, Clone)]
 struct TaskLayout {
     /// The task's rows in the controller's row buffers.
     rows: Range<usize>,
     /// Its slack index (soft tasks).
     soft: Option<usize>,
-    placement: Placement,
 }
 
 /// Warm-start hooks, present when the backend implements [`WarmStart`].
@@ -359,10 +317,12 @@ pub struct Controller<S, Q, P> {
     names: Vec<String>,
     tasks: Vec<Box<dyn Task<S>>>,
     layout: Vec<TaskLayout>,
-    /// Per row, in the order of the row buffers.
-    row_places: Vec<RowPlace>,
-    /// The row behind each row of `G` (the rows not passed as bounds), in order.
-    dense_rows: Vec<usize>,
+    /// Per row, the input it bounds (single-variable safety rows passed as bounds), else `None`
+    /// (a row of `G`).
+    bound_input: Vec<Option<usize>>,
+    /// The row behind each row of `G` (the rows not passed as bounds), in order, with the slack
+    /// of its task (soft tasks).
+    dense_rows: Vec<(usize, Option<usize>)>,
     /// `(row, input index)` of every row passed as a bound.
     bound_rows: Vec<(usize, usize)>,
     n_x: usize,
@@ -378,8 +338,6 @@ pub struct Controller<S, Q, P> {
     b: Vec<f64>,
     h: Vec<f64>,
     dh_dt: Vec<f64>,
-    row_value: Vec<f64>,
-    active: Vec<bool>,
     k: Vec<f64>,
     rho: Vec<f64>,
     p: Vec<f64>,
@@ -429,24 +387,16 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     source,
                 })?;
         }
-        // The tasks' values checked finite in three passes over all rows and, once every row is
-        // formed, the right-hand sides in one; only when a value fails is each task checked
-        // before its rows are formed, so that the error names the first bad task and field.
+        // The rows are formed from the values as they are, then the values and the right-hand
+        // sides are checked finite in one pass each (a NaN or infinity in h or dh/dt reaches b
+        // for any class-K function but a saturating one, so the checks are not redundant). Only
+        // when one fails is each task checked before its rows are formed again, so that the
+        // error names the first bad task and field.
+        self.form_all_rows();
         let dh_dx = if self.kinematic { &self.a } else { &self.dh_dx };
-        let all_finite = first_non_finite(&self.h).is_none()
-            && first_non_finite(&self.dh_dt).is_none()
-            && first_non_finite(dh_dx).is_none();
-        if all_finite {
-            self.form_all_rows();
-            if let Some(row) = first_non_finite(&self.b) {
-                // The task holding the row (the layout covers the rows in order).
-                let i = self.layout.partition_point(|lay| lay.rows.end <= row);
-                return Err(StepError::Task {
-                    task: self.names[i].clone(),
-                    source: rhs_error(row, self.b[row]),
-                });
-            }
-        } else {
+        let all_finite =
+            all_finite(&self.h) & all_finite(&self.dh_dt) & all_finite(dh_dx) & all_finite(&self.b);
+        if !all_finite {
             for i in 0..self.tasks.len() {
                 self.check_task_values(i)
                     .and_then(|()| {
@@ -465,7 +415,11 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
         if let Err(reason) = self.fill_qp() {
             self.fallback(x);
-            return Ok(self.finish(StepOutcome::Fallback(reason), 0, Duration::ZERO));
+            return Ok(StepInfo {
+                outcome: StepOutcome::Fallback(reason),
+                iterations: 0,
+                solve_time: Duration::ZERO,
+            });
         }
         let started = self.time_solves.then(Instant::now);
         let result = self.solve();
@@ -494,7 +448,11 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 (StepOutcome::Fallback(FallbackReason::Solver(e)), 0)
             }
         };
-        Ok(self.finish(outcome, iterations, solve_time))
+        Ok(StepInfo {
+            outcome,
+            iterations,
+            solve_time,
+        })
     }
 
     fn check_input(&self, x: &[f64], t: f64) -> Result<(), StepError> {
@@ -615,13 +573,13 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
         let inert = self.insertion == InsertionForm::Inert;
         // The rows of G: the rows not passed as bounds, in row order.
-        for ((&r, g), h) in self
+        for ((&(r, soft), g), h) in self
             .dense_rows
             .iter()
             .zip(self.g.chunks_exact_mut(n_z))
             .zip(&mut self.h_qp)
         {
-            let (rho, scale) = row_gains(&self.rho, self.row_places[r].soft, inert);
+            let (rho, scale) = row_gains(&self.rho, soft, inert);
             for (gz, &a) in g[..n_u].iter_mut().zip(&self.a[r * n_u..(r + 1) * n_u]) {
                 *gz = -scale * a;
             }
@@ -687,45 +645,6 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.warm_valid = false;
     }
 
-    /// Fills the row diagnostics from `u` and `delta`, in one pass over all rows.
-    fn finish(&mut self, outcome: StepOutcome, iterations: u32, solve_time: Duration) -> StepInfo {
-        let inert = self.insertion == InsertionForm::Inert;
-        let u = &self.u[..];
-        for ((((place, a), &b), value), active) in self
-            .row_places
-            .iter()
-            .zip(self.a.chunks_exact(self.n_u))
-            .zip(&self.b)
-            .zip(&mut self.row_value)
-            .zip(&mut self.active)
-        {
-            if let Some(j) = place.bound_input {
-                // A safety row whose only nonzero coefficient is a_j (the one the QP sees as a
-                // bound): a . u = a_j u_j, the QP row reads a_j u_j >= b.
-                let c = a[j];
-                let margin = c * u[j] - b;
-                *value = margin;
-                *active = margin <= ACTIVE_TOLERANCE * (1.0 + b.abs()) && c != 0.0;
-                continue;
-            }
-            let delta = place.soft.map_or(0.0, |s| self.delta[s]);
-            let (rho, scale) = row_gains(&self.rho, place.soft, inert);
-            let au: f64 = a.iter().zip(u).map(|(a, u)| a * u).sum();
-            *value = au - b;
-            let rhs = if place.soft.is_some() { rho * b } else { b };
-            // Binding, and constraining u: a row that reads `delta >= 0` (degenerate, or Inert
-            // at rho = 0) holding with equality has no effect and is not reported active.
-            let margin = scale * au + delta - rhs;
-            let binding = margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
-            *active = binding && scale != 0.0 && a.iter().any(|&a| a != 0.0);
-        }
-        StepInfo {
-            outcome,
-            iterations,
-            solve_time,
-        }
-    }
-
     /// The command `u` of the last step (length `n_u`; the fallback after a failed step). Never NaN.
     pub fn u(&self) -> &[f64] {
         &self.u
@@ -765,6 +684,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     pub fn report(&self, i: usize) -> Option<TaskReport<'_>> {
         let lay = self.layout.get(i)?;
         let rows = lay.rows.clone();
+        let (rhs_gain, scale) =
+            row_gains(&self.rho, lay.soft, self.insertion == InsertionForm::Inert);
+        let n_u = self.n_u;
         Some(TaskReport {
             name: &self.names[i],
             criticality: if lay.soft.is_some() {
@@ -774,10 +696,16 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             },
             slack_index: lay.soft,
             h: &self.h[rows.clone()],
-            row_value: &self.row_value[rows.clone()],
-            active: &self.active[rows],
             delta: lay.soft.map_or(0.0, |s| self.delta[s]),
             rho: lay.soft.map_or(1.0, |s| self.rho[s]),
+            rows: RowsView {
+                a: &self.a[rows.start * n_u..rows.end * n_u],
+                b: &self.b[rows.clone()],
+                bound_input: &self.bound_input[rows],
+                u: &self.u,
+                scale,
+                rhs_gain,
+            },
         })
     }
 

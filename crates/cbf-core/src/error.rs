@@ -218,13 +218,28 @@ pub(crate) fn is_finite(v: f64) -> bool {
     v - v == 0.0
 }
 
+/// Whether every entry of `values` is finite: the sum of `v - v` (0 for a finite `v`, NaN for a
+/// NaN or an infinity, and NaN stays NaN in a sum) over four independent accumulators, one pass
+/// without early exit or branch, which the compiler turns into packed subtractions and additions.
+#[inline]
+#[allow(clippy::eq_op)] // `v - v` is the finiteness test, not a typo.
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    let mut acc = [0.0_f64; 4];
+    let mut quads = values.chunks_exact(4);
+    for quad in &mut quads {
+        for k in 0..4 {
+            acc[k] += quad[k] - quad[k];
+        }
+    }
+    let tail: f64 = quads.remainder().iter().map(|&v| v - v).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail == 0.0
+}
+
 /// Index of the first NaN or infinite entry of `values`. The common all-finite case is one pass
-/// without early exit (so it vectorises); the index is searched for only when there is one.
-///
-/// The test is [`is_finite`].
+/// of [`all_finite`]; the index is searched for only when there is one.
 #[inline]
 pub(crate) fn first_non_finite(values: &[f64]) -> Option<usize> {
-    if values.iter().fold(true, |ok, &v| ok & is_finite(v)) {
+    if all_finite(values) {
         None
     } else {
         values.iter().position(|v| !v.is_finite())

@@ -6,6 +6,9 @@ use qp_backends::{QpError, QpStatus};
 
 use crate::task::Criticality;
 
+/// Relative tolerance under which a row counts as active (binding) in the diagnostics.
+const ACTIVE_TOLERANCE: f64 = 1e-7;
+
 /// Why a step fell back to the system's safe input instead of the QP's solution.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -55,7 +58,13 @@ impl StepInfo {
 }
 
 /// Diagnostics of one task at the last step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// `h`, `delta` and `rho` are stored by the step; the per-row values `a . u - b` and the active
+/// flags are computed from the step's rows when asked for ([`TaskReport::row_value`],
+/// [`TaskReport::is_active`]), so a control loop that never reads them does not pay for them.
+/// After a step that returned `Err`, the report mixes that step's partial values with the last
+/// complete step's and is not meaningful.
+#[derive(Debug, Clone, Copy)]
 pub struct TaskReport<'a> {
     /// The task's name.
     pub name: &'a str,
@@ -65,19 +74,60 @@ pub struct TaskReport<'a> {
     pub slack_index: Option<usize>,
     /// `h` per row.
     pub h: &'a [f64],
-    /// `a . u - b` per row at the command `u`: `>= 0` means the unrelaxed CBF condition holds.
-    pub row_value: &'a [f64],
-    /// Whether each row binds at the command: its QP constraint holds with equality (relative
-    /// tolerance 1e-7) and it involves `u` (a row that reduces to `delta >= 0`, such as a
-    /// degenerate row on target or an Inert row at `rho = 0`, is never active).
-    pub active: &'a [bool],
     /// The task's slack (0 for safety tasks).
     pub delta: f64,
     /// Its insertion gain `rho(t)` (1 for safety tasks).
     pub rho: f64,
+    pub(crate) rows: RowsView<'a>,
+}
+
+/// What a [`TaskReport`] needs to evaluate its rows at the step's command.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RowsView<'a> {
+    /// The rows' `a_r` (`dh_r/dx g`), `n_u` per row.
+    pub(crate) a: &'a [f64],
+    /// The rows' `b_r`.
+    pub(crate) b: &'a [f64],
+    /// Per row, the input it bounds when the QP sees it as a bound (`a_r` then counts only
+    /// through that entry).
+    pub(crate) bound_input: &'a [Option<usize>],
+    /// The command `u` of the step.
+    pub(crate) u: &'a [f64],
+    /// The factor on `a . u` in the QP row (`rho` for soft rows in the Inert form, else 1).
+    pub(crate) scale: f64,
+    /// The factor on `b` in the QP row (`rho` for soft rows, 1 for safety rows).
+    pub(crate) rhs_gain: f64,
 }
 
 impl TaskReport<'_> {
+    /// Number of rows of the task.
+    pub fn n_rows(&self) -> usize {
+        self.h.len()
+    }
+
+    /// `a_r . u - b_r` of row `r` at the command `u` (`None` if `r >= n_rows()`): `>= 0` means
+    /// the row's unrelaxed CBF condition (paper eq. 10) holds.
+    pub fn row_value(&self, r: usize) -> Option<f64> {
+        (r < self.n_rows()).then(|| self.rows.a_dot_u(r) - self.rows.b[r])
+    }
+
+    /// [`TaskReport::row_value`] of every row, in order.
+    pub fn row_values(&self) -> impl ExactSizeIterator<Item = f64> + '_ {
+        (0..self.n_rows()).map(|r| self.rows.a_dot_u(r) - self.rows.b[r])
+    }
+
+    /// Whether row `r` binds at the command (`None` if `r >= n_rows()`): its QP constraint holds
+    /// with equality (relative tolerance 1e-7) and it involves `u`. A row that reduces to
+    /// `delta >= 0` (a degenerate row on target, an Inert row at `rho = 0`) is never active.
+    pub fn is_active(&self, r: usize) -> Option<bool> {
+        (r < self.n_rows()).then(|| self.row_is_active(r))
+    }
+
+    /// [`TaskReport::is_active`] of every row, in order.
+    pub fn active(&self) -> impl ExactSizeIterator<Item = bool> + '_ {
+        (0..self.n_rows()).map(|r| self.row_is_active(r))
+    }
+
     /// The smallest `h` over the task's rows (the CLI's `h_NAME` column).
     pub fn h_min(&self) -> f64 {
         self.h.iter().copied().fold(f64::INFINITY, f64::min)
@@ -85,11 +135,43 @@ impl TaskReport<'_> {
 
     /// The smallest row value `a . u - b`.
     pub fn row_value_min(&self) -> f64 {
-        self.row_value.iter().copied().fold(f64::INFINITY, f64::min)
+        self.row_values().fold(f64::INFINITY, f64::min)
     }
 
     /// Whether any row binds.
     pub fn any_active(&self) -> bool {
-        self.active.iter().any(|&a| a)
+        (0..self.n_rows()).any(|r| self.row_is_active(r))
+    }
+
+    fn row_is_active(&self, r: usize) -> bool {
+        let rows = &self.rows;
+        let rhs = rows.rhs_gain * rows.b[r];
+        // The QP row reads scale a . u + delta >= rhs (delta = 0 for safety rows).
+        let margin = rows.scale * rows.a_dot_u(r) + self.delta - rhs;
+        let binding = margin <= ACTIVE_TOLERANCE * (1.0 + rhs.abs());
+        binding && rows.scale != 0.0 && rows.coefficients(r).any(|a| a != 0.0)
+    }
+}
+
+impl RowsView<'_> {
+    /// The entries of `a_r` the QP sees (only the bounded input's for a row passed as a bound).
+    fn coefficients(&self, r: usize) -> impl Iterator<Item = f64> + '_ {
+        let n_u = self.u.len();
+        let a = &self.a[r * n_u..(r + 1) * n_u];
+        let (first, len) = match self.bound_input[r] {
+            Some(j) => (j, 1),
+            None => (0, n_u),
+        };
+        a[first..first + len].iter().copied()
+    }
+
+    /// `a_r . u` as the QP sees it.
+    fn a_dot_u(&self, r: usize) -> f64 {
+        let n_u = self.u.len();
+        let a = &self.a[r * n_u..(r + 1) * n_u];
+        match self.bound_input[r] {
+            Some(j) => a[j] * self.u[j],
+            None => a.iter().zip(self.u).map(|(a, u)| a * u).sum(),
+        }
     }
 }

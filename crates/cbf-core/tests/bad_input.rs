@@ -265,9 +265,7 @@ fn contradictory_safety_rows_fall_back_to_zero_velocity() {
         StepOutcome::Fallback(FallbackReason::Status(QpStatus::Infeasible))
     );
     assert_eq!(ctl.u(), &[0.0]);
-    assert!(ctl
-        .reports()
-        .all(|r| r.row_value.iter().all(|v| v.is_finite())));
+    assert!(ctl.reports().all(|r| r.row_values().all(f64::is_finite)));
 }
 
 #[test]

@@ -62,7 +62,7 @@ fn collect(
         assert!(ctl.step(&x, k as f64 * DT).unwrap().is_solved());
         if inert && k < before_insertion() {
             assert!(
-                !ctl.report(1).unwrap().active[0],
+                ctl.report(1).unwrap().is_active(0) == Some(false),
                 "an inert row is never active"
             );
         }

@@ -75,9 +75,9 @@ fn run_case(seed: u64, n_soft: usize, kappa: f64, l: f64, inert: bool) {
         assert!(info.is_solved(), "seed {seed}: {info:?}");
         assert!(ctl.u().iter().all(|v| v.is_finite()));
         let limits = ctl.report(0).unwrap();
-        for (r, v) in limits.row_value.iter().enumerate() {
+        for (r, v) in limits.row_values().enumerate() {
             assert!(
-                *v >= -TOL * (1.0 + v.abs()),
+                v >= -TOL * (1.0 + v.abs()),
                 "seed {seed}: safety row {r} violated by {v}"
             );
         }

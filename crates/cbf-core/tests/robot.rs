@@ -114,7 +114,7 @@ fn paper_task_set_runs_in_closed_loop() {
         assert!(info.is_solved(), "step {k}: {info:?}");
         let limits = ctl.report(0).unwrap();
         assert!(limits.h_min() > 0.0, "joint limits left at step {k}");
-        assert!(limits.row_value.iter().all(|&v| v >= -1e-8));
+        assert!(limits.row_values().all(|v| v >= -1e-8));
         assert!(
             ctl.report(1).unwrap().h_min() > 0.0,
             "the point left the field of view"

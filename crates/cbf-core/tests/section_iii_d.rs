@@ -68,9 +68,14 @@ fn three_soft_tasks_in_strict_order_t1_t3_t2() {
     assert!(d[2] <= d[1] / KAPPA + TOL, "T3 above T2: {d:?}");
     // Every soft row holds with its slack, a.u - b + delta >= 0. The top task's row binds; a
     // lower task's slack may be set by its K row alone (delta_3 >= kappa delta_1), its own row slack.
-    assert!(ctl.report(0).unwrap().active[0]);
+    assert_eq!(ctl.report(0).unwrap().is_active(0), Some(true));
     for r in ctl.reports() {
-        assert!(r.row_value[0] + r.delta >= -TOL, "{}: {:?}", r.name, r);
+        assert!(
+            r.row_value(0).unwrap() + r.delta >= -TOL,
+            "{}: {:?}",
+            r.name,
+            r
+        );
     }
 }
 
@@ -98,9 +103,9 @@ fn one_safety_and_two_prioritised_soft_tasks_in_both_orders() {
         assert_eq!(limits.criticality, Criticality::Safety);
         assert_eq!(limits.delta, 0.0);
         assert!(
-            limits.row_value.iter().all(|&v| v >= -TOL),
+            limits.row_values().all(|v| v >= -TOL),
             "safety rows hold: {:?}",
-            limits.row_value
+            limits.row_values().collect::<Vec<_>>()
         );
         let d = ctl.slacks();
         assert!(d[lower] > 1e-6);
@@ -137,7 +142,7 @@ fn two_safety_tasks_and_one_soft() {
         for name in ["box", "ball"] {
             let r = ctl.report(ctl.task_index(name).unwrap()).unwrap();
             assert!(
-                r.row_value.iter().all(|&v| v >= -TOL),
+                r.row_values().all(|v| v >= -TOL),
                 "{name} row violated at step {k}"
             );
             assert!(

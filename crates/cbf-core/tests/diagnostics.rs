@@ -1,0 +1,85 @@
+//! The per-row diagnostics, computed on request from the step's rows, against the QP the step
+//! built and the solver's own working set.
+//!
+//! A point in the plane (`x' = u`, m) with joint limits on both coordinates (safety, passed to the
+//! QP as bounds), a ball it must stay in (safety, a row of `G`) and a soft target outside both:
+//! it drives into the corner where a limit and the ball bind together.
+
+mod common;
+
+use cbf_core::{BallSet, CbfTask, ClassK, ControllerBuilder, JointLimits, StateSelection};
+use cbf_core::{TaskReport, VelocityResolved};
+use common::{dot, track};
+use priority::{FixedPriority, InsertionForm, Stack};
+use qp_backends::{ActiveSetSolver, BoundState};
+
+const DT: f64 = 1e-3;
+
+#[test]
+fn row_values_and_active_flags_agree_with_the_qp_and_the_working_set() {
+    let limits = JointLimits::new([-1.0, -1.0], [0.5, 1.0], 1.0, ClassK::linear(5.0).unwrap());
+    let ball = CbfTask::safety(
+        StateSelection::new([0, 1]),
+        BallSet::new([0.0, 0.0], 0.8, 1.0).unwrap(),
+        ClassK::linear(5.0).unwrap(),
+    );
+    let stack = Stack::from_indices(vec![vec![0]], 1).unwrap();
+    let prio = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .task("limits", limits.unwrap())
+        .task("ball", ball)
+        .task("reach", track(&[0, 1], &[2.0, 2.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(prio, Default::default())
+        .unwrap();
+    ctl.enable_warm_start();
+    let mut x = [0.0, 0.0];
+    let (mut ball_active, mut limit_active, mut free) = (0, 0, 0);
+    for k in 0..3000 {
+        assert!(ctl.step(&x, k as f64 * DT).unwrap().is_solved());
+        let report = |name| ctl.report(ctl.task_index(name).unwrap()).unwrap();
+        let (limits, ball, reach) = (report("limits"), report("ball"), report("reach"));
+        let qp = ctl.last_qp();
+        let sol = ctl.last_solution();
+        // The rows of G are ball's then reach's: G = (-a, -1 for the slack), h = -b, so a safety
+        // row's value a . u - b is h - G z.
+        let g_ball = &qp.g.as_slice()[..qp.g.ncols()];
+        let from_qp = qp.h[0] - dot(g_ball, &sol.x);
+        assert!(
+            (ball.row_value(0).unwrap() - from_qp).abs() <= 1e-12 * (1.0 + from_qp.abs()),
+            "step {k}: ball row {:?} vs the QP's {from_qp}",
+            ball.row_value(0)
+        );
+        // Every row the solver holds with equality involves u and is reported active.
+        assert_active_if(sol.active_ineq[0], &ball, 0, k);
+        assert_active_if(sol.active_ineq[1], &reach, 0, k);
+        for j in 0..2 {
+            assert_active_if(sol.active_box[j] != BoundState::Free, &limits, j, k);
+        }
+        assert_eq!(limits.row_values().len(), 2);
+        assert!(limits.row_values().all(|v| v >= -1e-8), "step {k}");
+        assert!(ball.is_active(1).is_none() && ball.row_value(1).is_none());
+        ball_active += usize::from(ball.any_active());
+        limit_active += usize::from(limits.any_active());
+        free += usize::from(!ball.any_active() && !limits.any_active());
+        for (xi, ui) in x.iter_mut().zip(ctl.u()) {
+            *xi += DT * ui;
+        }
+    }
+    // The run visits the free space, then the corner where a limit and the ball bind.
+    assert!(
+        ball_active > 100 && limit_active > 100 && free > 100,
+        "ball {ball_active}, limit {limit_active}, free {free} steps"
+    );
+}
+
+fn assert_active_if(in_working_set: bool, report: &TaskReport<'_>, row: usize, step: usize) {
+    if in_working_set {
+        assert_eq!(
+            report.is_active(row),
+            Some(true),
+            "step {step}: {} row {row} is in the working set but not reported active ({:?})",
+            report.name,
+            report.row_value(row)
+        );
+    }
+}
