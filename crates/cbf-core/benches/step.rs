@@ -1,22 +1,33 @@
 //! Criterion bench of `Controller::step` for the paper's configuration (MATH.md section 8) with the
 //! kinematics stubbed by fixed Jacobians, so it measures task evaluation + QP assembly + solve:
 //! 7 joints, joint limits (safety, as bounds), a 3-D position task and a 2-D image-point task (soft,
-//! image above position, kappa = 10), plus a soft posture task (3 soft tasks). The configuration is
-//! in `paper_config/mod.rs`, shared with `examples/profile_step.rs`.
+//! image above position, kappa = 10) in `step_paper_config_7dof_2soft`; the same plus a soft posture
+//! task (3 soft tasks) in `step_paper_config_7dof_3soft`. The configurations are in
+//! `paper_config/mod.rs`, shared with `examples/profile_step.rs`.
 
 mod paper_config;
 
+use cbf_core::{Controller, VelocityResolved};
 use criterion::{criterion_group, criterion_main, Criterion};
-use paper_config::{controller, state};
+use paper_config::{controller, controller_with_posture, state};
+use priority::FixedPriority;
 use qp_backends::{ActiveSetSolver, QpDims, QpSolution, QpSolver};
 use std::hint::black_box;
 
 fn bench_step(c: &mut Criterion) {
-    let mut ctl = controller();
+    bench_step_of(c, "step_paper_config_7dof_2soft", controller());
+    bench_step_of(c, "step_paper_config_7dof_3soft", controller_with_posture());
+}
+
+fn bench_step_of(
+    c: &mut Criterion,
+    name: &str,
+    mut ctl: Controller<VelocityResolved, ActiveSetSolver, FixedPriority>,
+) {
     let q = state();
     // Settle the warm start on the state's active set, as in a running control loop.
     ctl.step(&q, 0.0).unwrap();
-    c.bench_function("step_paper_config_7dof_3soft", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
             let info = ctl.step(black_box(&q), black_box(0.001)).unwrap();
             black_box((info.iterations, ctl.u()[0]))

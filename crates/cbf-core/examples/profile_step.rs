@@ -1,7 +1,7 @@
 //! Runs `Controller::step` of the bench's configuration (`benches/paper_config/mod.rs`: 7 joints,
-//! joint limits as bounds, position + image + posture soft tasks, image > position > posture,
-//! kappa = 10) many times at the bench's state and time. Meant for instruction counting, which
-//! stays repeatable on a loaded machine:
+//! joint limits as bounds, position + image soft tasks, image > position, kappa = 10; with a second
+//! argument `posture`, a posture task below them) many times at the bench's state and time. Meant
+//! for instruction counting, which stays repeatable on a loaded machine:
 //!
 //! ```text
 //! cargo build --release -p cbf-core --all-features --example profile_step
@@ -32,7 +32,14 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let mut ctl = paper_config::controller();
+    let mut ctl = match std::env::args().nth(2).as_deref() {
+        None => paper_config::controller(),
+        Some("posture") => paper_config::controller_with_posture(),
+        Some(other) => {
+            eprintln!("profile_step: unknown configuration {other:?} (none or `posture`)");
+            std::process::exit(2);
+        }
+    };
     let q = paper_config::state();
     // Settle the warm start on the state's active set, as the bench does.
     ctl.step(&q, 0.0).expect("valid state");

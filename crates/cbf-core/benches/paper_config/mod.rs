@@ -1,7 +1,7 @@
 //! The paper's controller configuration (MATH.md section 8) with the kinematics stubbed by fixed
 //! Jacobians, shared by `benches/step.rs` and `examples/profile_step.rs`: 7 joints, joint limits
 //! (safety, as bounds), a 3-D position task and a 2-D image-point task (soft, image above
-//! position, kappa = 10), plus a soft posture task (3 soft tasks).
+//! position, kappa = 10); and the same plus a soft posture task (3 soft tasks).
 
 use cbf_core::{
     AffineOutput, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget, JointLimits,
@@ -31,11 +31,41 @@ pub fn state() -> [f64; 7] {
     q
 }
 
-/// The controller of the bench.
+/// The paper's configuration (MATH.md section 8): joint limits (safety, as bounds), the position
+/// task and the image task (soft, image above position, kappa = 10): a QP with 9 variables, 3 rows
+/// and 7 bounds.
 pub fn controller() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriority> {
+    // Soft tasks (columns of K): position 0, image 1; image > position.
+    let stack = Stack::from_indices(vec![vec![1], vec![0]], 2).unwrap();
+    builder()
+        .slack_weight(10.0)
+        .build::<ActiveSetSolver, _>(priority(&stack), Default::default())
+        .unwrap()
+}
+
+/// The paper's configuration plus a soft posture task at the lowest level (image > position >
+/// posture): a QP with 10 variables, 5 rows and 7 bounds.
+pub fn controller_with_posture() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriority> {
     // Soft tasks (columns of K): position 0, image 1, posture 2; image > position > posture.
     let stack = Stack::from_indices(vec![vec![1], vec![0], vec![2]], 3).unwrap();
-    let prio = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let posture = CbfTask::soft(
+        StateSelection::new([0, 1, 2, 3, 4, 5, 6]),
+        Tracking::new(0.1, FixedTarget::new(READY).unwrap()).unwrap(),
+        ClassK::linear(1.0).unwrap(),
+    );
+    builder()
+        .task("posture", posture)
+        .slack_weight(10.0)
+        .build::<ActiveSetSolver, _>(priority(&stack), Default::default())
+        .unwrap()
+}
+
+fn priority(stack: &Stack) -> FixedPriority {
+    FixedPriority::from_stack(stack, 10.0, InsertionForm::Inert).unwrap()
+}
+
+/// The joint limits, the position task and the image task.
+fn builder() -> ControllerBuilder<VelocityResolved> {
     let gamma = ClassK::linear(1.0).unwrap();
     let limits = JointLimits::new(Q_MIN, Q_MAX, 1.0, ClassK::linear(10.0).unwrap()).unwrap();
     let position = CbfTask::soft(
@@ -46,19 +76,10 @@ pub fn controller() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriori
     let image = CbfTask::soft(
         AffineOutput::new(jacobian(2, 1.3), [0.0, 0.0]).unwrap(),
         Tracking::new(1.0, FixedTarget::new([0.1, -0.05]).unwrap()).unwrap(),
-        gamma.clone(),
-    );
-    let posture = CbfTask::soft(
-        StateSelection::new([0, 1, 2, 3, 4, 5, 6]),
-        Tracking::new(0.1, FixedTarget::new(READY).unwrap()).unwrap(),
         gamma,
     );
     ControllerBuilder::new(VelocityResolved::new(7))
         .task("limits", limits)
         .task("position", position)
         .task("image", image)
-        .task("posture", posture)
-        .slack_weight(10.0)
-        .build::<ActiveSetSolver, _>(prio, Default::default())
-        .unwrap()
 }
