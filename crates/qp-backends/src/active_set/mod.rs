@@ -169,7 +169,8 @@ pub struct ActiveSetSolver {
     warm_ineq: Vec<bool>,
     warm_box: Vec<BoundState>,
     /// The same working set's inequality and bound constraint ids, valid while the constraint
-    /// list has the layout `warm_layout` (`None` after [`WarmStart::warm_start_from`]).
+    /// list has the layout `warm_layout` (`None` after [`WarmStart::warm_start_from`] gave another
+    /// working set).
     warm_ids: Vec<usize>,
     warm_layout: Option<u64>,
     /// The constraint list's epoch at which `warm_ids` were in stamp order (they came from an
@@ -536,9 +537,16 @@ impl QpSolver for ActiveSetSolver {
 impl WarmStart for ActiveSetSolver {
     fn warm_start_from(&mut self, guess: &QpSolution) {
         if guess.active_ineq.len() == self.dims.m_ineq && guess.active_box.len() == self.dims.n {
-            self.warm_ineq.copy_from_slice(&guess.active_ineq);
-            self.warm_box.copy_from_slice(&guess.active_box);
-            self.warm_layout = None;
+            // The active set this solver remembers already (a control loop handing back the
+            // solution the last solve wrote): its constraint ids, and their order, stay valid.
+            let remembered = self.warm_layout.is_some()
+                && guess.active_ineq == self.warm_ineq
+                && guess.active_box == self.warm_box;
+            if !remembered {
+                self.warm_ineq.copy_from_slice(&guess.active_ineq);
+                self.warm_box.copy_from_slice(&guess.active_box);
+                self.warm_layout = None;
+            }
             self.warm_pending = true;
         }
     }
