@@ -223,4 +223,42 @@ mod tests {
             }
         }
     }
+
+    /// The default pull-back (used by `AffineOutput`) equals the accumulation over the nonzero
+    /// entries of `dh/dsigma` into a zeroed row bit for bit, signed zeros and NaN included.
+    #[test]
+    fn default_pull_back_is_the_accumulated_product_bit_for_bit() {
+        #[rustfmt::skip]
+        let jacobian = [
+            -0.0, 0.0, 1.5, -2.0,
+            0.0, -0.0, -0.0, 3.25,
+            -1.0, 0.0, -0.0, 4.0,
+        ];
+        let affine = AffineOutput::new(jacobian, [0.0; 3]).unwrap();
+        let values = [0.0, -0.0, 1.5, -2.25, f64::INFINITY, f64::NAN];
+        for &c0 in &values {
+            for &c1 in &values {
+                for &c2 in &values {
+                    let dh_dsigma = [c0, c1, c2];
+                    let mut accumulated = [0.0; 4];
+                    for (&c, j_row) in dh_dsigma.iter().zip(jacobian.chunks_exact(4)) {
+                        if c != 0.0 {
+                            for (d, &j) in accumulated.iter_mut().zip(j_row) {
+                                *d += c * j;
+                            }
+                        }
+                    }
+                    let mut pulled = [9.0; 4];
+                    Output::<VelocityResolved>::pull_back(
+                        &affine,
+                        &jacobian,
+                        &dh_dsigma,
+                        &mut pulled,
+                    );
+                    let bits = |v: &[f64; 4]| v.map(f64::to_bits);
+                    assert_eq!(bits(&pulled), bits(&accumulated), "{dh_dsigma:?}");
+                }
+            }
+        }
+    }
 }
