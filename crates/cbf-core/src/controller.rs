@@ -366,7 +366,8 @@ impl<S, Q: WarmStart, P> Controller<S, Q, P> {
 
 impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     /// One control step at state `x` (length `n_x`) and time `t` (s): evaluates every task, builds
-    /// the QP, solves it and fills `u`, the slacks and the per-task diagnostics.
+    /// the QP, solves it and fills `u`, the slacks and the tasks' `h` (the rows' values and active
+    /// flags are computed when [`Controller::report`] is read).
     ///
     /// # Errors
     /// [`StepError`] for bad input; solver trouble is *not* an error (see the type's docs).

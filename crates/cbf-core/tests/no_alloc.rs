@@ -39,7 +39,11 @@ fn step_does_not_allocate() {
         assert_eq!(n, 0, "step {k} allocated {n} times");
         assert!(info.is_solved());
         let (reports, n) = test_kit::allocations_during(|| {
-            ctl.reports().map(|r| r.h_min() + r.delta).sum::<f64>()
+            ctl.reports()
+                .map(|r| {
+                    r.h_min() + r.delta + r.row_value_min() + f64::from(u8::from(r.any_active()))
+                })
+                .sum::<f64>()
         });
         assert_eq!(n, 0, "reading the diagnostics allocated");
         assert!(reports.is_finite());
