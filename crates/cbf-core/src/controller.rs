@@ -9,8 +9,8 @@ use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMaj
 
 use crate::class_k::ClassK;
 use crate::error::{
-    all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
-    StepError,
+    all_finite, check_finite, check_finite_eval, check_positive, first_non_finite, ConfigError,
+    EvalError, StepError,
 };
 use crate::report::{FallbackReason, RowsView, StepInfo, StepOutcome, TaskReport};
 use crate::system::{ControlAffine, Structure};
@@ -182,6 +182,13 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         let mut k = vec![0.0; n_k * n_soft];
         prioritization.k_at(self.check_time, &mut k);
         check_k(&k, n_k, n_soft, self.check_time)?;
+        // A time-invariant prioritization is read here once; `step` then leaves K and rho alone.
+        let time_invariant = prioritization.is_time_invariant();
+        let mut rho = vec![1.0; n_soft];
+        if time_invariant {
+            prioritization.rho_at(self.check_time, &mut rho);
+            check_finite("rho", &rho)?;
+        }
 
         let n_z = n_u + n_soft;
         let m = n_dense + n_k;
@@ -215,6 +222,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                 g[qp_row * n_z + n_u + s] = -1.0;
             }
         }
+        write_k_rows(&mut g, &k, n_dense, n_u, n_soft);
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
         Ok(Controller {
@@ -243,7 +251,8 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             h: vec![0.0; n_rows],
             dh_dt: vec![0.0; n_rows],
             k,
-            rho: vec![1.0; n_soft],
+            rho,
+            time_invariant,
             p,
             q: vec![0.0; n_z],
             g,
@@ -310,6 +319,9 @@ struct WarmHooks<Q> {
 pub struct Controller<S, Q, P> {
     /// Whether `step` measures the solve's wall time.
     time_solves: bool,
+    /// Whether the prioritization is time-invariant (`K`, `rho` and the rows of `K` in `G` were
+    /// written by the builder).
+    time_invariant: bool,
     system: S,
     solver: Q,
     prioritization: P,
@@ -380,7 +392,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             check_finite_eval("drift f(x)", &self.f).map_err(StepError::System)?;
             check_finite_eval("input matrix g(x)", &self.g_sys).map_err(StepError::System)?;
         }
-        self.read_prioritization(t)?;
+        if !self.time_invariant {
+            self.read_prioritization(t)?;
+        }
         for i in 0..self.tasks.len() {
             self.evaluate_task(i, x, t)
                 .map_err(|source| StepError::Task {
@@ -389,14 +403,14 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 })?;
         }
         // The rows are formed from the values as they are, then the values and the right-hand
-        // sides are checked finite in one pass each (a NaN or infinity in h or dh/dt reaches b
-        // for any class-K function but a saturating one, so the checks are not redundant). Only
-        // when one fails is each task checked before its rows are formed again, so that the
-        // error names the first bad task and field.
+        // sides are checked finite in one pass each. `b = -(dh/dt + dh/dx f + gamma(h))` is
+        // finite only if dh/dt is, so dh/dt needs no pass of its own; h does (a user's class-K
+        // function may map a NaN or an infinity to a finite value). Only when one fails is each
+        // task checked before its rows are formed again, so that the error names the first bad
+        // task and field.
         self.form_all_rows();
         let dh_dx = if self.kinematic { &self.a } else { &self.dh_dx };
-        let all_finite =
-            all_finite(&self.h) & all_finite(&self.dh_dt) & all_finite(dh_dx) & all_finite(&self.b);
+        let all_finite = all_finite(&self.h) & all_finite(dh_dx) & all_finite(&self.b);
         if !all_finite {
             for i in 0..self.tasks.len() {
                 self.check_task_values(i)
@@ -586,11 +600,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             }
             *h = -rho * self.b[r];
         }
-        for row in 0..self.n_k {
-            let qp_row = self.n_dense + row;
-            self.g[qp_row * n_z + n_u..(qp_row + 1) * n_z]
-                .copy_from_slice(&self.k[row * self.n_soft..(row + 1) * self.n_soft]);
-            self.h_qp[qp_row] = 0.0;
+        // The rows of K (their right-hand sides stay 0 from the builder).
+        if !self.time_invariant {
+            write_k_rows(&mut self.g, &self.k, self.n_dense, n_u, self.n_soft);
         }
         if self.bound_rows.is_empty() {
             return Ok(());
@@ -755,6 +767,20 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
 fn kinematic_rhs(gamma: &ClassK, h: &[f64], dh_dt: &[f64], b: &mut [f64]) {
     for ((b, &h), &dh_dt) in b.iter_mut().zip(h).zip(dh_dt) {
         *b = -(dh_dt + 0.0 + gamma.eval(h));
+    }
+}
+
+/// Writes the rows `[0 | K]` of `G` (after the `n_dense` task rows; `G` has `n_u + n_soft` columns).
+fn write_k_rows(g: &mut [f64], k: &[f64], n_dense: usize, n_u: usize, n_soft: usize) {
+    if n_soft == 0 {
+        return; // no slacks: the rows of K, if any, have no entries
+    }
+    let n_z = n_u + n_soft;
+    for (g_row, k_row) in g[n_dense * n_z..]
+        .chunks_exact_mut(n_z)
+        .zip(k.chunks_exact(n_soft))
+    {
+        g_row[n_u..].copy_from_slice(k_row);
     }
 }
 

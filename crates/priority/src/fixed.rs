@@ -100,6 +100,11 @@ impl Prioritization for FixedPriority {
     fn insertion_form(&self) -> InsertionForm {
         self.insertion_form
     }
+
+    /// Always: `K` and `rho` are fixed at construction.
+    fn is_time_invariant(&self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

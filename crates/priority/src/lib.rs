@@ -187,4 +187,9 @@ pub trait Prioritization {
     fn rho_at(&self, t: f64, rho: &mut [f64]);
     /// How rows use `rho`.
     fn insertion_form(&self) -> InsertionForm;
+    /// Whether `K(t)` and `rho(t)` are the same at every `t` (a fixed stack): a controller may then
+    /// read them once instead of at every step. The default, `false`, is always correct.
+    fn is_time_invariant(&self) -> bool {
+        false
+    }
 }
