@@ -88,7 +88,8 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     ///
     /// # Errors
     /// Any [`ConfigError`]: empty or duplicate names, dimension mismatches, `l <= 0`, bad weights,
-    /// an ill-formed `K`, or the backend refusing its settings.
+    /// an ill-formed `K`, a non-finite `rho` of a time-invariant prioritization (read here once),
+    /// or the backend refusing its settings.
     pub fn build<Q: QpSolver, P: Prioritization>(
         mut self,
         prioritization: P,
@@ -315,7 +316,8 @@ struct WarmHooks<Q> {
 /// command is the system's [`ControlAffine::fallback_input`] (zero velocity for the kinematic
 /// system), all slacks read 0, and [`StepInfo::outcome`] says [`StepOutcome::Fallback`] with the
 /// reason. The command is never NaN. `Err` is reserved for bad input (wrong-size or non-finite
-/// state or time, a task that cannot be evaluated, non-finite `K` / `rho`).
+/// state or time, a task that cannot be evaluated, a non-finite `K(t)` / `rho(t)` of a time-varying
+/// prioritization; a time-invariant one is read and checked once by the builder).
 pub struct Controller<S, Q, P> {
     /// Whether `step` measures the solve's wall time.
     time_solves: bool,
@@ -402,15 +404,17 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     source,
                 })?;
         }
-        // The rows are formed from the values as they are, then the values and the right-hand
-        // sides are checked finite in one pass each. `b = -(dh/dt + dh/dx f + gamma(h))` is
-        // finite only if dh/dt is, so dh/dt needs no pass of its own; h does (a user's class-K
-        // function may map a NaN or an infinity to a finite value). Only when one fails is each
-        // task checked before its rows are formed again, so that the error names the first bad
-        // task and field.
-        self.form_all_rows();
+        // h is checked finite in one pass before any class-K function sees it; the rows are then
+        // formed, and dh/dx and the right-hand sides checked in one pass each. `b = -(dh/dt +
+        // dh/dx f + gamma(h))` is finite only if dh/dt is, so dh/dt needs no pass of its own.
+        // Only when a check fails is each task checked field by field before its rows are
+        // formed, so that the error names the first bad task and field.
+        let h_finite = all_finite(&self.h);
+        if h_finite {
+            self.form_all_rows();
+        }
         let dh_dx = if self.kinematic { &self.a } else { &self.dh_dx };
-        let all_finite = all_finite(&self.h) & all_finite(dh_dx) & all_finite(&self.b);
+        let all_finite = h_finite && all_finite(dh_dx) & all_finite(&self.b);
         if !all_finite {
             for i in 0..self.tasks.len() {
                 self.check_task_values(i)

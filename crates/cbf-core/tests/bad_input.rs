@@ -455,3 +455,36 @@ fn an_overflowing_right_hand_side_names_its_task_and_row() {
         assert!(ctl.u().iter().all(|v| v.is_finite()));
     }
 }
+
+/// A class-K function is a function on the reals: the controller never calls a user's with a NaN
+/// or infinite `h` (the values are checked before the rows are formed), and the error still names
+/// the task and the field.
+#[test]
+fn a_class_k_function_never_sees_a_non_finite_h() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let saw_non_finite = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&saw_non_finite);
+    let gamma = ClassK::custom(move |h: f64| {
+        if !h.is_finite() {
+            flag.store(true, Ordering::SeqCst);
+        }
+        h
+    })
+    .unwrap();
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .task("poisoned", Poisoned { field: "h", gamma })
+        .build::<ActiveSetSolver, _>(ConstPriority::none(0), Default::default())
+        .unwrap();
+    assert!(ctl.step(&[0.5, 0.0], 0.5).unwrap().is_solved());
+    let err = ctl.step(&[0.5, 0.0], 2.0).unwrap_err();
+    assert!(
+        matches!(err, StepError::Task { ref task, source: EvalError::NonFinite { what: "h", .. } }
+            if task == "poisoned"),
+        "{err:?}"
+    );
+    assert!(
+        !saw_non_finite.load(Ordering::SeqCst),
+        "the class-K function was called with a non-finite h"
+    );
+}

@@ -10,7 +10,7 @@ mod common;
 use cbf_core::{BallSet, CbfTask, ClassK, ControllerBuilder, JointLimits, StateSelection};
 use cbf_core::{TaskReport, VelocityResolved};
 use common::{dot, track};
-use priority::{FixedPriority, InsertionForm, Stack};
+use priority::{FixedPriority, InsertionForm, Prioritization, Stack};
 use qp_backends::{ActiveSetSolver, BoundState};
 
 const DT: f64 = 1e-3;
@@ -80,6 +80,108 @@ fn assert_active_if(in_working_set: bool, report: &TaskReport<'_>, row: usize, s
             "step {step}: {} row {row} is in the working set but not reported active ({:?})",
             report.name,
             report.row_value(row)
+        );
+    }
+}
+
+/// A fixed stack whose insertion gains are set by the test (0 < rho < 1 for one task, 0 for the
+/// other), read at every step.
+struct WithRho {
+    stack: FixedPriority,
+    rho: [f64; 2],
+}
+
+impl Prioritization for WithRho {
+    fn n_tasks(&self) -> usize {
+        2
+    }
+    fn n_rows(&self) -> usize {
+        self.stack.n_rows()
+    }
+    fn k_at(&self, t: f64, k: &mut [f64]) {
+        self.stack.k_at(t, k);
+    }
+    fn rho_at(&self, _t: f64, rho: &mut [f64]) {
+        rho.copy_from_slice(&self.rho);
+    }
+    fn insertion_form(&self) -> InsertionForm {
+        self.stack.insertion_form()
+    }
+}
+
+/// The soft rows' diagnostics in both insertion forms with rho of 0.6 and 0: every row of `G`
+/// (ball, then the two soft tasks) reads `scale a.u + delta >= rho b` with `G_i = (-scale a, -1)`
+/// and `h_i = -rho b`, so the QP gives `a.u - b` (where `rho != 0`) and whether the row binds,
+/// which the reports must match both ways.
+#[test]
+fn soft_rows_match_the_qp_in_both_insertion_forms_and_at_every_rho() {
+    const TOL: f64 = 1e-7;
+    for form in [InsertionForm::Inert, InsertionForm::Paper] {
+        let stack = Stack::from_indices(vec![vec![0], vec![1]], 2).unwrap();
+        let prio = WithRho {
+            stack: FixedPriority::from_stack(&stack, 10.0, form).unwrap(),
+            rho: [0.6, 0.0],
+        };
+        let ball = CbfTask::safety(
+            StateSelection::new([0, 1]),
+            BallSet::new([0.0, 0.0], 0.8, 1.0).unwrap(),
+            ClassK::linear(5.0).unwrap(),
+        );
+        let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+            .task("ball", ball)
+            .task("reach", track(&[0, 1], &[2.0, 2.0], 1.0, 1.0))
+            .task("away", track(&[0, 1], &[-2.0, 1.0], 1.0, 1.0))
+            .build::<ActiveSetSolver, _>(prio, Default::default())
+            .unwrap();
+        let mut x = [0.1, -0.1];
+        let (mut active, mut inactive) = (0, 0);
+        for k in 0..1500 {
+            assert!(ctl.step(&x, k as f64 * DT).unwrap().is_solved());
+            let qp = ctl.last_qp();
+            let z = &ctl.last_solution().x;
+            let n_z = qp.g.ncols();
+            for (i, name) in ["ball", "reach", "away"].into_iter().enumerate() {
+                let report = ctl.report(ctl.task_index(name).unwrap()).unwrap();
+                let g_i = &qp.g.as_slice()[i * n_z..(i + 1) * n_z];
+                let (g_u, h_i) = (&g_i[..2], qp.h[i]);
+                let scale = if name != "ball" && form == InsertionForm::Inert {
+                    report.rho
+                } else {
+                    1.0
+                };
+                if report.rho != 0.0 {
+                    // a.u = -G_u u / scale, b = -h / rho.
+                    let expected = -dot(g_u, &z[..2]) / scale + h_i / report.rho;
+                    let got = report.row_value(0).unwrap();
+                    assert!(
+                        (got - expected).abs() <= 1e-9 * (1.0 + expected.abs()),
+                        "{form:?} {name} step {k}: {got} vs {expected}"
+                    );
+                }
+                // The QP row's margin h - G z, and whether it binds and involves u.
+                let margin = h_i - dot(g_i, z);
+                let tol = TOL * (1.0 + h_i.abs());
+                if (margin - tol).abs() <= 0.5 * tol {
+                    continue; // too close to the threshold to tell rounding apart
+                }
+                let binds = margin <= tol && g_u.iter().any(|&g| g != 0.0);
+                assert_eq!(
+                    report.is_active(0),
+                    Some(binds),
+                    "{form:?} {name} step {k}: margin {margin:e}"
+                );
+                if name != "ball" {
+                    active += usize::from(binds);
+                    inactive += usize::from(!binds);
+                }
+            }
+            for (xi, ui) in x.iter_mut().zip(ctl.u()) {
+                *xi += DT * ui;
+            }
+        }
+        assert!(
+            active > 100 && inactive > 100,
+            "{form:?}: {active} active, {inactive} not"
         );
     }
 }

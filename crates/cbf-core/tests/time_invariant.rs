@@ -34,7 +34,7 @@ impl Prioritization for ReadEveryStep {
 fn controller<P: Prioritization>(
     prioritization: P,
 ) -> Controller<VelocityResolved, ActiveSetSolver, P> {
-    // A ball to stay in (safety) and three soft targets pulling apart, T1 > T3 > T2.
+    // A ball to stay in (safety) and three soft targets pulling apart.
     let ball = CbfTask::safety(
         StateSelection::new([0, 1]),
         BallSet::new([0.0, 0.0], 1.0, 1.0).unwrap(),
@@ -54,7 +54,8 @@ fn controller<P: Prioritization>(
 #[test]
 fn reading_a_fixed_stack_once_steps_bit_for_bit_as_reading_it_every_step() {
     for form in [InsertionForm::Inert, InsertionForm::Paper] {
-        let stack = Stack::from_indices(vec![vec![0], vec![2], vec![1]], 3).unwrap();
+        // T1 > T3, T2 left out of the stack: its rho is 0, not the buffer's initial 1.
+        let stack = Stack::from_indices(vec![vec![0], vec![2]], 3).unwrap();
         let fixed = FixedPriority::from_stack(&stack, 10.0, form).unwrap();
         assert!(fixed.is_time_invariant());
         let mut once = controller(fixed.clone());
@@ -77,15 +78,13 @@ fn reading_a_fixed_stack_once_steps_bit_for_bit_as_reading_it_every_step() {
             for (ra, rb) in once.reports().zip(every.reports()) {
                 assert_eq!(ra.rho.to_bits(), rb.rho.to_bits());
             }
+            assert_eq!(once.report(2).unwrap().rho, 0.0, "T2 is not in the stack");
             for (xi, ui) in x.iter_mut().zip(once.u()) {
                 *xi += 1e-3 * ui;
             }
         }
-        // The tasks conflict: the run ends with every slack positive.
-        assert!(
-            once.slacks().iter().all(|&d| d > 1e-6),
-            "{:?}",
-            once.slacks()
-        );
+        // T1 and T3 conflict with the ball: the run ends with both relaxed.
+        let d = once.slacks();
+        assert!(d[0] > 1e-6 && d[2] > 1e-6, "{d:?}");
     }
 }

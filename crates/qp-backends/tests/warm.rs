@@ -92,8 +92,11 @@ fn changed_rows_with_the_same_active_set_need_no_dual_iteration() {
 }
 
 /// A control loop that hands every solution back with `warm_start_from` (as cbf-core's controller
-/// does) gets the solver's own warm start: no dual iteration while the active set holds, the cold
-/// answers, and a guess with one more row claimed active (another working set) still honoured.
+/// does) gets the solver's own warm start: no dual iteration while the active set holds, and the
+/// cold answers (this part passes whether or not the solver keeps its remembered ids: it checks
+/// the behaviour, the bench the saving). A guess with one more row claimed active is another
+/// working set and must be the one tried: on the same problem it fails its check and costs dual
+/// iterations, where the remembered set would cost none.
 #[test]
 fn handing_back_the_last_solution_is_the_solvers_own_warm_start() {
     let dims = controller_problem(0.0).dims();
@@ -102,21 +105,27 @@ fn handing_back_the_last_solution_is_the_solvers_own_warm_start() {
     solver
         .solve(&controller_problem(0.0).as_ref(), &mut sol)
         .unwrap();
+    let moved = |k: usize| controller_problem_moved(1e-3 * k as f64, 1e-4 * k as f64);
     for k in 1..50 {
-        let prob = controller_problem_moved(1e-3 * k as f64, 1e-4 * k as f64);
+        let prob = moved(k);
         solver.warm_start_from(&sol.clone());
         let info = solver.solve(&prob.as_ref(), &mut sol).unwrap();
         assert_eq!(info.status, QpStatus::Optimal, "step {k}");
         assert_eq!(info.iterations, 0, "step {k}");
         assert_matches_cold(&format!("step {k}"), &prob, info.status, &sol);
     }
-    let prob = controller_problem_moved(0.05, 0.005);
+    let prob = moved(49);
     let mut guess = sol.clone();
     let inactive = guess.active_ineq.iter().position(|&a| !a).unwrap();
     guess.active_ineq[inactive] = true;
     solver.warm_start_from(&guess);
     let info = solver.solve(&prob.as_ref(), &mut sol).unwrap();
     assert_matches_cold("another guess", &prob, info.status, &sol);
+    assert!(info.iterations > 0, "the handed-back guess was not tried");
+    assert!(
+        !sol.active_ineq[inactive],
+        "row {inactive} is not active at the optimum"
+    );
 }
 
 #[test]
