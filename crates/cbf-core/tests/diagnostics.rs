@@ -9,8 +9,8 @@ mod common;
 
 use cbf_core::{BallSet, CbfTask, ClassK, ControllerBuilder, JointLimits, StateSelection};
 use cbf_core::{TaskReport, VelocityResolved};
-use common::{dot, track};
-use priority::{FixedPriority, InsertionForm, Prioritization, Stack};
+use common::{dot, track, ConstPriority};
+use priority::{FixedPriority, InsertionForm, Stack};
 use qp_backends::{ActiveSetSolver, BoundState};
 
 const DT: f64 = 1e-3;
@@ -84,31 +84,6 @@ fn assert_active_if(in_working_set: bool, report: &TaskReport<'_>, row: usize, s
     }
 }
 
-/// A fixed stack whose insertion gains are set by the test (0 < rho < 1 for one task, 0 for the
-/// other), read at every step.
-struct WithRho {
-    stack: FixedPriority,
-    rho: [f64; 2],
-}
-
-impl Prioritization for WithRho {
-    fn n_tasks(&self) -> usize {
-        2
-    }
-    fn n_rows(&self) -> usize {
-        self.stack.n_rows()
-    }
-    fn k_at(&self, t: f64, k: &mut [f64]) {
-        self.stack.k_at(t, k);
-    }
-    fn rho_at(&self, _t: f64, rho: &mut [f64]) {
-        rho.copy_from_slice(&self.rho);
-    }
-    fn insertion_form(&self) -> InsertionForm {
-        self.stack.insertion_form()
-    }
-}
-
 /// The soft rows' diagnostics in both insertion forms with rho of 0.6 and 0: every row of `G`
 /// (ball, then the two soft tasks) reads `scale a.u + delta >= rho b` with `G_i = (-scale a, -1)`
 /// and `h_i = -rho b`, so the QP gives `a.u - b` (where `rho != 0`) and whether the row binds,
@@ -117,11 +92,8 @@ impl Prioritization for WithRho {
 fn soft_rows_match_the_qp_in_both_insertion_forms_and_at_every_rho() {
     const TOL: f64 = 1e-7;
     for form in [InsertionForm::Inert, InsertionForm::Paper] {
-        let stack = Stack::from_indices(vec![vec![0], vec![1]], 2).unwrap();
-        let prio = WithRho {
-            stack: FixedPriority::from_stack(&stack, 10.0, form).unwrap(),
-            rho: [0.6, 0.0],
-        };
+        // reach above away (kappa = 10), their insertion gains set by the test.
+        let prio = ConstPriority::chain(&[0, 1], 2, 10.0).with_rho(vec![0.6, 0.0], form);
         let ball = CbfTask::safety(
             StateSelection::new([0, 1]),
             BallSet::new([0.0, 0.0], 0.8, 1.0).unwrap(),

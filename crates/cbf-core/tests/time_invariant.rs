@@ -5,31 +5,9 @@ mod common;
 
 use cbf_core::VelocityResolved;
 use cbf_core::{BallSet, CbfTask, ClassK, Controller, ControllerBuilder, StateSelection};
-use common::track;
+use common::{track, ConstPriority};
 use priority::{FixedPriority, InsertionForm, Prioritization, Stack};
 use qp_backends::ActiveSetSolver;
-
-/// A prioritization that forwards to a fixed stack but does not say it is time-invariant, so the
-/// controller reads `K` and `rho` at every step.
-struct ReadEveryStep(FixedPriority);
-
-impl Prioritization for ReadEveryStep {
-    fn n_tasks(&self) -> usize {
-        self.0.n_tasks()
-    }
-    fn n_rows(&self) -> usize {
-        self.0.n_rows()
-    }
-    fn k_at(&self, t: f64, k: &mut [f64]) {
-        self.0.k_at(t, k);
-    }
-    fn rho_at(&self, t: f64, rho: &mut [f64]) {
-        self.0.rho_at(t, rho);
-    }
-    fn insertion_form(&self) -> InsertionForm {
-        self.0.insertion_form()
-    }
-}
 
 fn controller<P: Prioritization>(
     prioritization: P,
@@ -59,7 +37,7 @@ fn reading_a_fixed_stack_once_steps_bit_for_bit_as_reading_it_every_step() {
         let fixed = FixedPriority::from_stack(&stack, 10.0, form).unwrap();
         assert!(fixed.is_time_invariant());
         let mut once = controller(fixed.clone());
-        let mut every = controller(ReadEveryStep(fixed));
+        let mut every = controller(ConstPriority::read_from(&fixed));
         let mut x = [0.1, -0.2];
         for k in 0..2000 {
             let t = k as f64 * 1e-3;
