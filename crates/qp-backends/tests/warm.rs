@@ -76,6 +76,18 @@ fn unchanged_active_set_needs_no_dual_iteration() {
 /// agree with a cold solve.
 #[test]
 fn changed_rows_with_the_same_active_set_need_no_dual_iteration() {
+    run_moving_robot(false);
+}
+
+/// The problem of step `k` of the moving robot.
+fn moved(k: usize) -> Problem {
+    controller_problem_moved(1e-3 * k as f64, 1e-4 * k as f64)
+}
+
+/// 49 steps of the moving robot from a solved start, each warm-started (with the last solution
+/// handed back through `warm_start_from` when `hand_back`), each Optimal with no dual iteration
+/// and the cold answer; returns the solver and the last solution.
+fn run_moving_robot(hand_back: bool) -> (ActiveSetSolver, QpSolution) {
     let dims = controller_problem(0.0).dims();
     let mut solver = ActiveSetSolver::new(dims, ActiveSetSettings::default()).unwrap();
     let mut sol = QpSolution::new(dims);
@@ -83,12 +95,16 @@ fn changed_rows_with_the_same_active_set_need_no_dual_iteration() {
         .solve(&controller_problem(0.0).as_ref(), &mut sol)
         .unwrap();
     for k in 1..50 {
-        let prob = controller_problem_moved(1e-3 * k as f64, 1e-4 * k as f64);
+        let prob = moved(k);
+        if hand_back {
+            solver.warm_start_from(&sol.clone());
+        }
         let info = solver.solve(&prob.as_ref(), &mut sol).unwrap();
         assert_eq!(info.status, QpStatus::Optimal, "step {k}");
         assert_eq!(info.iterations, 0, "step {k}");
         assert_matches_cold(&format!("step {k}"), &prob, info.status, &sol);
     }
+    (solver, sol)
 }
 
 /// A control loop that hands every solution back with `warm_start_from` (as cbf-core's controller
@@ -99,21 +115,7 @@ fn changed_rows_with_the_same_active_set_need_no_dual_iteration() {
 /// iterations, where the remembered set would cost none.
 #[test]
 fn handing_back_the_last_solution_is_the_solvers_own_warm_start() {
-    let dims = controller_problem(0.0).dims();
-    let mut solver = ActiveSetSolver::new(dims, ActiveSetSettings::default()).unwrap();
-    let mut sol = QpSolution::new(dims);
-    solver
-        .solve(&controller_problem(0.0).as_ref(), &mut sol)
-        .unwrap();
-    let moved = |k: usize| controller_problem_moved(1e-3 * k as f64, 1e-4 * k as f64);
-    for k in 1..50 {
-        let prob = moved(k);
-        solver.warm_start_from(&sol.clone());
-        let info = solver.solve(&prob.as_ref(), &mut sol).unwrap();
-        assert_eq!(info.status, QpStatus::Optimal, "step {k}");
-        assert_eq!(info.iterations, 0, "step {k}");
-        assert_matches_cold(&format!("step {k}"), &prob, info.status, &sol);
-    }
+    let (mut solver, mut sol) = run_moving_robot(true);
     let prob = moved(49);
     let mut guess = sol.clone();
     let inactive = guess.active_ineq.iter().position(|&a| !a).unwrap();
