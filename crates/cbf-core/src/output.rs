@@ -197,31 +197,7 @@ mod tests {
         selection
             .evaluate(&system, &x, &mut sigma, &mut jacobian)
             .unwrap();
-        let values = [0.0, -0.0, 1.5, -2.25, f64::INFINITY, f64::NAN];
-        for &c0 in &values {
-            for &c1 in &values {
-                for &c2 in &values {
-                    let dh_dsigma = [c0, c1, c2];
-                    let mut dense = [0.0; 4];
-                    for (&c, j_row) in dh_dsigma.iter().zip(jacobian.chunks_exact(4)) {
-                        if c != 0.0 {
-                            for (d, &j) in dense.iter_mut().zip(j_row) {
-                                *d += c * j;
-                            }
-                        }
-                    }
-                    let mut gathered = [9.0; 4];
-                    Output::<VelocityResolved>::pull_back(
-                        &selection,
-                        &jacobian,
-                        &dh_dsigma,
-                        &mut gathered,
-                    );
-                    let bits = |v: &[f64; 4]| v.map(f64::to_bits);
-                    assert_eq!(bits(&gathered), bits(&dense), "{dh_dsigma:?}");
-                }
-            }
-        }
+        assert_pull_back_is_the_accumulated_product(&selection, &jacobian);
     }
 
     /// The default pull-back (used by `AffineOutput`) equals the accumulation over the nonzero
@@ -235,6 +211,16 @@ mod tests {
             -1.0, 0.0, -0.0, 4.0,
         ];
         let affine = AffineOutput::new(jacobian, [0.0; 3]).unwrap();
+        assert_pull_back_is_the_accumulated_product(&affine, &jacobian);
+    }
+
+    /// `output`'s pull-back through the 3 x 4 `jacobian` equals the accumulation over the nonzero
+    /// entries of `dh/dsigma` into a zeroed row, bit for bit, for every `dh/dsigma` made of zeros
+    /// of both signs, finite values, an infinity and NaN.
+    fn assert_pull_back_is_the_accumulated_product(
+        output: &impl Output<VelocityResolved>,
+        jacobian: &[f64; 12],
+    ) {
         let values = [0.0, -0.0, 1.5, -2.25, f64::INFINITY, f64::NAN];
         for &c0 in &values {
             for &c1 in &values {
@@ -249,12 +235,7 @@ mod tests {
                         }
                     }
                     let mut pulled = [9.0; 4];
-                    Output::<VelocityResolved>::pull_back(
-                        &affine,
-                        &jacobian,
-                        &dh_dsigma,
-                        &mut pulled,
-                    );
+                    output.pull_back(jacobian, &dh_dsigma, &mut pulled);
                     let bits = |v: &[f64; 4]| v.map(f64::to_bits);
                     assert_eq!(bits(&pulled), bits(&accumulated), "{dh_dsigma:?}");
                 }
