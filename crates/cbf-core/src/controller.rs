@@ -9,8 +9,8 @@ use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMaj
 
 use crate::class_k::ClassK;
 use crate::error::{
-    all_finite, check_finite, check_finite_eval, check_positive, first_non_finite, ConfigError,
-    EvalError, StepError,
+    all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
+    StepError,
 };
 use crate::report::{FallbackReason, RowsView, StepInfo, StepOutcome, TaskReport};
 use crate::system::{ControlAffine, Structure};
@@ -88,8 +88,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     ///
     /// # Errors
     /// Any [`ConfigError`]: empty or duplicate names, dimension mismatches, `l <= 0`, bad weights,
-    /// an ill-formed `K`, a non-finite `rho` of a time-invariant prioritization (read here once),
-    /// or the backend refusing its settings.
+    /// an ill-formed `K`, or the backend refusing its settings.
     pub fn build<Q: QpSolver, P: Prioritization>(
         mut self,
         prioritization: P,
@@ -183,13 +182,8 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         let mut k = vec![0.0; n_k * n_soft];
         prioritization.k_at(self.check_time, &mut k);
         check_k(&k, n_k, n_soft, self.check_time)?;
-        // A time-invariant prioritization is read here once; `step` then leaves K and rho alone.
-        let time_invariant = prioritization.is_time_invariant();
-        let mut rho = vec![1.0; n_soft];
-        if time_invariant {
-            prioritization.rho_at(self.check_time, &mut rho);
-            check_finite("rho", &rho)?;
-        }
+        // `rho` is read by the first step (no steady span is known yet).
+        let rho = vec![1.0; n_soft];
 
         let n_z = n_u + n_soft;
         let m = n_dense + n_k;
@@ -253,7 +247,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             dh_dt: vec![0.0; n_rows],
             k,
             rho,
-            time_invariant,
+            steady: None,
             p,
             q: vec![0.0; n_z],
             g,
@@ -316,14 +310,19 @@ struct WarmHooks<Q> {
 /// command is the system's [`ControlAffine::fallback_input`] (zero velocity for the kinematic
 /// system), all slacks read 0, and [`StepInfo::outcome`] says [`StepOutcome::Fallback`] with the
 /// reason. The command is never NaN. `Err` is reserved for bad input (wrong-size or non-finite
-/// state or time, a task that cannot be evaluated, a non-finite `K(t)` / `rho(t)` of a time-varying
-/// prioritization; a time-invariant one is read and checked once by the builder).
+/// state or time, a task that cannot be evaluated, a non-finite `K(t)` / `rho(t)`).
+///
+/// `K(t)` and `rho(t)` are read, checked and written into the QP by the first step, and again
+/// by each step whose time leaves the [`Prioritization::steady_span`] of the last read (for a
+/// [`priority::Schedule`], at each transition and on every step of one; for a
+/// [`priority::FixedPriority`], never).
 pub struct Controller<S, Q, P> {
     /// Whether `step` measures the solve's wall time.
     time_solves: bool,
-    /// Whether the prioritization is time-invariant (`K`, `rho` and the rows of `K` in `G` were
-    /// written by the builder).
-    time_invariant: bool,
+    /// The prioritization's steady span ([`Prioritization::steady_span`]) at the last time it
+    /// was read: while a step's time is in it, `K`, `rho` and the rows of `K` in `G` are left as
+    /// that read wrote them.
+    steady: Option<Range<f64>>,
     system: S,
     solver: Q,
     prioritization: P,
@@ -394,7 +393,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             check_finite_eval("drift f(x)", &self.f).map_err(StepError::System)?;
             check_finite_eval("input matrix g(x)", &self.g_sys).map_err(StepError::System)?;
         }
-        if !self.time_invariant {
+        if !self.steady.as_ref().is_some_and(|span| span.contains(&t)) {
             self.read_prioritization(t)?;
         }
         for i in 0..self.tasks.len() {
@@ -493,7 +492,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         Ok(())
     }
 
+    /// Reads `K(t)` and `rho(t)`, checks them finite, writes the rows of `K` into `G` and
+    /// remembers the span over which they hold.
     fn read_prioritization(&mut self, t: f64) -> Result<(), StepError> {
+        self.steady = None;
         self.prioritization.k_at(t, &mut self.k);
         self.prioritization.rho_at(t, &mut self.rho);
         for (what, values) in [("K", &self.k), ("rho", &self.rho)] {
@@ -506,6 +508,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 });
             }
         }
+        // The rows of K (their right-hand sides stay 0 from the builder).
+        write_k_rows(&mut self.g, &self.k, self.n_dense, self.n_u, self.n_soft);
+        self.steady = self.prioritization.steady_span(t);
         Ok(())
     }
 
@@ -603,10 +608,6 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 *gz = -scale * a;
             }
             *h = -rho * self.b[r];
-        }
-        // The rows of K (their right-hand sides stay 0 from the builder).
-        if !self.time_invariant {
-            write_k_rows(&mut self.g, &self.k, self.n_dense, n_u, self.n_soft);
         }
         if self.bound_rows.is_empty() {
             return Ok(());

@@ -4,6 +4,7 @@ use crate::error::PriorityError;
 use crate::stack::Stack;
 use crate::well_formed::check_well_formed;
 use crate::{InsertionForm, Prioritization};
+use std::ops::Range;
 
 /// A constant, well-formed `K` and constant `rho` (paper eq. (10) with `K delta <= 0`).
 #[derive(Debug, Clone, PartialEq)]
@@ -101,9 +102,9 @@ impl Prioritization for FixedPriority {
         self.insertion_form
     }
 
-    /// Always: `K` and `rho` are fixed at construction.
-    fn is_time_invariant(&self) -> bool {
-        true
+    /// All time: `K` and `rho` are fixed at construction.
+    fn steady_span(&self, _t: f64) -> Option<Range<f64>> {
+        Some(f64::NEG_INFINITY..f64::INFINITY)
     }
 }
 
@@ -121,6 +122,10 @@ mod tests {
         fixed.rho_at(0.0, &mut rho);
         assert_eq!(k, vec![-1.0 / 3.0, 1.0, 0.0]);
         assert_eq!(rho, vec![1.0, 1.0, 0.0]);
+        assert_eq!(
+            fixed.steady_span(-3.0),
+            Some(f64::NEG_INFINITY..f64::INFINITY)
+        );
         let e = FixedPriority::from_matrix(vec![1.0, 1.0], 1, 2, InsertionForm::Inert).unwrap_err();
         assert!(matches!(e, PriorityError::NotWellFormed { .. }));
         assert!(matches!(

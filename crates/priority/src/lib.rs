@@ -147,6 +147,8 @@ pub use schedule::{Schedule, ScheduleSpec};
 pub use stack::{Slot, Stack, TaskSet};
 pub use well_formed::check_well_formed;
 
+use std::ops::Range;
+
 /// How a task's CBF row uses its insertion gain `rho(t)` (MATH.md section 6; paper Prop. 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum InsertionForm {
@@ -187,9 +189,13 @@ pub trait Prioritization {
     fn rho_at(&self, t: f64, rho: &mut [f64]);
     /// How rows use `rho`.
     fn insertion_form(&self) -> InsertionForm;
-    /// Whether `K(t)` and `rho(t)` are the same at every `t` (a fixed stack): a controller may then
-    /// read them once instead of at every step. The default, `false`, is always correct.
-    fn is_time_invariant(&self) -> bool {
-        false
+    /// An interval `[start, end)` that contains `t` and over which `K` and `rho` are, bit for
+    /// bit, what [`Prioritization::k_at`] and [`Prioritization::rho_at`] write at `t`: a
+    /// controller that read them at `t` may skip reading them again while its steps' times stay
+    /// in it (a [`crate::Schedule`] between two transitions, a [`crate::FixedPriority`] for all
+    /// time). The default, `None`, promises nothing and is always correct.
+    fn steady_span(&self, t: f64) -> Option<Range<f64>> {
+        let _ = t;
+        None
     }
 }

@@ -7,6 +7,7 @@ use crate::pairs::{all_pairs, path_rows, stack_phases};
 use crate::stack::{Misfit, Stack, TaskSet};
 use crate::timeline::Timeline;
 use crate::{InsertionForm, Prioritization, Profile, TransitionMethod};
+use std::ops::Range;
 
 /// Everything a [`Schedule`] is built from.
 #[derive(Debug, Clone, PartialEq)]
@@ -205,6 +206,13 @@ impl Prioritization for Schedule {
 
     fn insertion_form(&self) -> InsertionForm {
         self.insertion_form
+    }
+
+    /// The stretch around `t` where neither `K` nor `rho` is in a transition: the intersection
+    /// of the constant segments of both at `t` (`None` during a transition).
+    fn steady_span(&self, t: f64) -> Option<Range<f64>> {
+        let (k, rho) = (self.k_line.hold_span(t)?, self.rho_line.hold_span(t)?);
+        Some(k.start.max(rho.start)..k.end.min(rho.end))
     }
 }
 

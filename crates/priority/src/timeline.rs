@@ -5,6 +5,7 @@
 //! `width` entries. A lookup is a binary search on `starts`.
 
 use crate::profile::{polynomial, Profile};
+use std::ops::Range;
 
 /// How segment `k` maps time to the fraction `sigma` in `[0, 1]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,6 +35,14 @@ impl Ramp {
     }
 }
 
+/// The base of a hold segment: `value` with every `-0` made `+0`. Evaluating a hold adds
+/// `0 * sigma` with `sigma = +-0` (`f64::max(-0, 0)`, the profile's clamp of `(t - t0) * 0` for
+/// `t < t0`, may return either zero), which would turn a `-0` base into `+0` at some times only;
+/// with no `-0` the sum is the base itself at every time.
+fn held(value: &[f64]) -> Vec<f64> {
+    value.iter().map(|v| v + 0.0).collect()
+}
+
 /// A sequence of segments of vectors of a fixed width.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Timeline {
@@ -52,7 +61,7 @@ impl Timeline {
             width,
             starts: vec![f64::NEG_INFINITY],
             ramps: vec![Ramp::hold(0.0)],
-            base: initial.to_vec(),
+            base: held(initial),
             slope: vec![0.0; width],
         }
     }
@@ -78,7 +87,7 @@ impl Timeline {
     /// From `start` on: the constant `value`.
     pub(crate) fn push_hold(&mut self, start: f64, value: &[f64]) {
         let zeros = vec![0.0; self.width];
-        self.push(start, Ramp::hold(start), value, &zeros);
+        self.push(start, Ramp::hold(start), &held(value), &zeros);
     }
 
     fn push(&mut self, start: f64, ramp: Ramp, base: &[f64], slope: &[f64]) {
@@ -127,6 +136,15 @@ impl Timeline {
             len -= half;
         }
         base
+    }
+
+    /// The segment in force at `t`, `[start, end)`, when it holds a constant (else `None`): over
+    /// it [`Timeline::eval`] writes the same bits at every time (its `sigma` is `+-0`, its slope
+    /// 0 and its base free of `-0`, see [`held`]).
+    pub(crate) fn hold_span(&self, t: f64) -> Option<Range<f64>> {
+        let k = self.locate(t);
+        let end = self.starts.get(k + 1).copied().unwrap_or(f64::INFINITY);
+        (self.ramps[k].inv_dur == 0.0).then_some(self.starts[k]..end)
     }
 
     /// Writes the value at `t` into `out` (length `width`).
@@ -189,5 +207,30 @@ mod tests {
         line.push_hold(5.0, &[9.0]);
         assert_eq!(v(&line, 6.0), 9.0);
         assert_eq!(line.breakpoints().len(), 3);
+    }
+
+    #[test]
+    fn hold_spans_are_the_constant_segments_and_hold_the_same_bits() {
+        let mut line = Timeline::constant(&[-0.0, 2.0]);
+        line.push_ramp(1.0, 2.0, Profile::Smoothstep, &[-0.0, 2.0], &[-0.0, 4.0]);
+        line.push_hold(3.0, &[-0.0, 4.0]);
+        assert_eq!(line.hold_span(-5.0), Some(f64::NEG_INFINITY..1.0));
+        assert_eq!(line.hold_span(0.999), Some(f64::NEG_INFINITY..1.0));
+        assert_eq!(line.hold_span(1.0), None);
+        assert_eq!(line.hold_span(2.999), None);
+        assert_eq!(line.hold_span(3.0), Some(3.0..f64::INFINITY));
+        // Within each span, on both sides of its ramp's t0 = 0, the same bits (no -0 on one side).
+        let bits = |t: f64| -> Vec<u64> { line.value(t).iter().map(|v| v.to_bits()).collect() };
+        for (inside, span_at) in [
+            ([-4.0, -1e-300, 0.0, 0.5, 0.999], -5.0),
+            ([3.0, 7.0, 1e9, 1e300, 3.5], 3.0),
+        ] {
+            let span = line.hold_span(span_at).unwrap();
+            for t in inside {
+                assert!(span.contains(&t));
+                assert_eq!(bits(t), bits(span_at), "t = {t}");
+            }
+        }
+        assert_eq!(bits(-1.0)[0], 0.0_f64.to_bits());
     }
 }

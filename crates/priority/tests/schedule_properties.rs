@@ -127,4 +127,37 @@ proptest! {
             prop_assert_eq!(rho[task], if level.is_some() { 1.0 } else { 0.0 });
         }
     }
+
+    /// Steady spans, what a controller may skip reading over: each contains its `t`, and at its
+    /// start, its middle, just inside its end and at every sample time inside it, `K` and `rho`
+    /// are the bits they are at `t`. Spans exist before the first event and after the last
+    /// transition (there the last one never ends). Sampled on a 5 ms grid and at every
+    /// breakpoint +- 1e-9 s.
+    #[test]
+    fn steady_spans_hold_the_same_bits(seed in any::<u64>(), n in 2_usize..=4, n_events in 1_usize..=5, m in 0_usize..3) {
+        let method = [TransitionMethod::Rotate, TransitionMethod::Linear, TransitionMethod::Jump][m];
+        let r = random_schedule(seed, n, n_events, method);
+        let s = Schedule::new(&r.spec).unwrap();
+        let bits = |v: Vec<f64>| -> Vec<u64> { v.iter().map(|x| x.to_bits()).collect() };
+        let ts = sample_times(&s, r.settled, 5e-3, 1e-9);
+        let first_event = r.spec.events.iter().map(|e| e.time).fold(f64::INFINITY, f64::min);
+        for &t in &ts {
+            let Some(span) = s.steady_span(t) else {
+                prop_assert!(t >= first_event && t <= r.settled, "no span at t = {t}, outside every transition");
+                continue;
+            };
+            prop_assert!(span.contains(&t), "{span:?} does not contain {t}");
+            let (k, rho) = (bits(k_of(&s, t)), bits(rho_of(&s, t)));
+            let lo = if span.start.is_finite() { span.start } else { t - 10.0 };
+            let hi = if span.end.is_finite() { span.end } else { t + 10.0 };
+            let probes = [lo, 0.5 * (lo + hi), hi - 1e-9 * (1.0 + hi.abs())];
+            for u in probes.into_iter().chain(ts.iter().copied()).filter(|u| span.contains(u)) {
+                prop_assert_eq!(&bits(k_of(&s, u)), &k, "K at {} differs from K at {} in {:?}", u, t, span);
+                prop_assert_eq!(&bits(rho_of(&s, u)), &rho, "rho at {} differs from rho at {} in {:?}", u, t, span);
+            }
+            if t > r.settled {
+                prop_assert_eq!(span.end, f64::INFINITY);
+            }
+        }
+    }
 }

@@ -1,0 +1,185 @@
+//! A controller reads `K(t)` and `rho(t)` only when a step's time leaves the prioritization's
+//! steady span; its steps must be those of a controller that reads them at every step, bit for
+//! bit, and it must actually skip the reads inside a span.
+
+mod common;
+
+use std::cell::Cell;
+use std::ops::Range;
+
+use cbf_core::VelocityResolved;
+use cbf_core::{BallSet, CbfTask, ClassK, Controller, ControllerBuilder, StateSelection};
+use common::{track, ConstPriority};
+use priority::{
+    Event, FixedPriority, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot,
+    Stack, TaskSet, TransitionMethod,
+};
+use qp_backends::ActiveSetSolver;
+
+/// `inner`, counting its reads of `K`, with or without its steady spans.
+struct Counted<P> {
+    inner: P,
+    with_spans: bool,
+    k_reads: Cell<usize>,
+}
+
+impl<P> Counted<P> {
+    fn new(inner: P, with_spans: bool) -> Self {
+        Self {
+            inner,
+            with_spans,
+            k_reads: Cell::new(0),
+        }
+    }
+}
+
+impl<P: Prioritization> Prioritization for Counted<P> {
+    fn n_tasks(&self) -> usize {
+        self.inner.n_tasks()
+    }
+    fn n_rows(&self) -> usize {
+        self.inner.n_rows()
+    }
+    fn k_at(&self, t: f64, k: &mut [f64]) {
+        self.k_reads.set(self.k_reads.get() + 1);
+        self.inner.k_at(t, k);
+    }
+    fn rho_at(&self, t: f64, rho: &mut [f64]) {
+        self.inner.rho_at(t, rho);
+    }
+    fn insertion_form(&self) -> InsertionForm {
+        self.inner.insertion_form()
+    }
+    fn steady_span(&self, t: f64) -> Option<Range<f64>> {
+        self.with_spans.then(|| self.inner.steady_span(t)).flatten()
+    }
+}
+
+fn controller<P: Prioritization>(
+    prioritization: P,
+) -> Controller<VelocityResolved, ActiveSetSolver, P> {
+    // A ball to stay in (safety) and three soft targets pulling apart.
+    let ball = CbfTask::safety(
+        StateSelection::new([0, 1]),
+        BallSet::new([0.0, 0.0], 1.0, 1.0).unwrap(),
+        ClassK::linear(5.0).unwrap(),
+    );
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .task("ball", ball)
+        .task("t1", track(&[0, 1], &[2.0, 0.0], 1.0, 1.0))
+        .task("t2", track(&[0, 1], &[-2.0, 0.0], 1.0, 1.0))
+        .task("t3", track(&[0, 1], &[0.0, 2.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(prioritization, Default::default())
+        .unwrap();
+    ctl.enable_warm_start();
+    ctl
+}
+
+/// Runs both controllers over `times` (closed loop on the first one's commands) and asserts
+/// their steps equal bit for bit: `u`, slacks, `G`, `h` and every task's `rho`.
+fn assert_same_steps<P: Prioritization, R: Prioritization>(
+    spans: &mut Controller<VelocityResolved, ActiveSetSolver, P>,
+    every: &mut Controller<VelocityResolved, ActiveSetSolver, R>,
+    times: &[f64],
+    what: &str,
+) {
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (mut x, mut solved) = ([0.1, -0.2], 0);
+    for (k, &t) in times.iter().enumerate() {
+        // (The linear blend's K is ill-formed halfway through a swap: both fall back there.)
+        let (a, b) = (spans.step(&x, t).unwrap(), every.step(&x, t).unwrap());
+        assert_eq!(a.outcome, b.outcome, "{what}, step {k}");
+        solved += usize::from(a.is_solved());
+        assert_eq!(bits(spans.u()), bits(every.u()), "{what}, step {k}");
+        assert_eq!(
+            bits(spans.slacks()),
+            bits(every.slacks()),
+            "{what}, step {k}"
+        );
+        let (a, b) = (spans.last_qp(), every.last_qp());
+        assert_eq!(
+            bits(a.g.as_slice()),
+            bits(b.g.as_slice()),
+            "{what}: G, step {k}"
+        );
+        assert_eq!(bits(a.h), bits(b.h), "{what}: h, step {k}");
+        for (ra, rb) in spans.reports().zip(every.reports()) {
+            assert_eq!(ra.rho.to_bits(), rb.rho.to_bits(), "{what}: rho, step {k}");
+        }
+        for (xi, ui) in x.iter_mut().zip(spans.u()) {
+            *xi += 1e-3 * ui;
+        }
+    }
+    assert!(solved * 10 > times.len() * 9, "{what}: {solved} solved");
+}
+
+#[test]
+fn a_fixed_stack_is_read_once_and_steps_bit_for_bit_as_reading_it_every_step() {
+    for form in [InsertionForm::Inert, InsertionForm::Paper] {
+        // T1 > T3, T2 left out of the stack: its rho is 0, not the buffer's initial 1.
+        let stack = Stack::from_indices(vec![vec![0], vec![2]], 3).unwrap();
+        let fixed = FixedPriority::from_stack(&stack, 10.0, form).unwrap();
+        let mut once = controller(Counted::new(fixed.clone(), true));
+        let mut every = controller(ConstPriority::read_from(&fixed));
+        let times: Vec<f64> = (0..2000).map(|k| k as f64 * 1e-3).collect();
+        assert_same_steps(&mut once, &mut every, &times, &format!("{form:?}"));
+        assert_eq!(once.report(2).unwrap().rho, 0.0, "T2 is not in the stack");
+        // The builder's well-formedness check reads K once, the first step once more.
+        assert_eq!(once.prioritization().k_reads.get(), 2);
+        // T1 and T3 conflict with the ball: the run ends with both relaxed.
+        let d = once.slacks();
+        assert!(d[0] > 1e-6 && d[2] > 1e-6, "{d:?}");
+    }
+}
+
+#[test]
+fn a_schedule_is_read_only_outside_its_steady_spans_and_steps_bit_for_bit() {
+    for method in [
+        TransitionMethod::Rotate,
+        TransitionMethod::Linear,
+        TransitionMethod::Jump,
+    ] {
+        for form in [InsertionForm::Inert, InsertionForm::Paper] {
+            // t1 alone, t3 inserted at the bottom at 0.5 s, t2 inserted at the top at 0.9 s,
+            // t1 and t3 swapped at 1.4 s: each transition 0.2 s long.
+            let spec = ScheduleSpec {
+                tasks: TaskSet::new(["t1", "t2", "t3"]).unwrap(),
+                initial: vec![vec!["t1".to_owned()]],
+                events: vec![
+                    Event::insert(0.5, 0.2, Profile::Smoothstep, "t3", Slot::Bottom),
+                    Event::insert(0.9, 0.2, Profile::Quintic, "t2", Slot::NewLevel(0)),
+                    Event::swap(1.4, 0.2, Profile::Smoothstep, "t1", "t3"),
+                ],
+                kappa: 10.0,
+                method,
+                insertion_form: form,
+            };
+            let schedule = Schedule::new(&spec).unwrap();
+            let mut spans = controller(Counted::new(schedule.clone(), true));
+            let mut every = controller(Counted::new(schedule, false));
+            // 2 s forward at 1 kHz, then back to 0.3 s (into an earlier span) and on to 1.0 s
+            // (into a transition): a span is left backwards as well as forwards.
+            let times: Vec<f64> = (0..2000)
+                .chain(300..1000)
+                .map(|k| k as f64 * 1e-3)
+                .collect();
+            let what = format!("{method:?}, {form:?}");
+            assert_same_steps(&mut spans, &mut every, &times, &what);
+            let (read, all) = (
+                spans.prioritization().k_reads.get(),
+                every.prioritization().k_reads.get(),
+            );
+            // Without spans: the builder's check and every step. With them: the steps inside a
+            // transition, the first step of each of the eight spans met (four forward, four
+            // on the way back) and the builder's check, at most.
+            let in_transition = (times.iter())
+                .filter(|&&t| (spec.events.iter()).any(|e| t >= e.time && t <= e.time + e.tau))
+                .count();
+            assert_eq!(all, 1 + times.len(), "{what}");
+            assert!(
+                read <= 1 + 8 + in_transition,
+                "{what}: {read} reads, {in_transition} steps in a transition"
+            );
+        }
+    }
+}
