@@ -36,7 +36,8 @@ fn control_step(c: &mut Criterion) {
         let mut k = 0;
         group.bench_function(*backend, |b| {
             b.iter(|| {
-                k = (k + 1) % n_states;
+                // (A compare, not `%`: a 64-bit division would take tens of cycles per step.)
+                k = if k + 1 == n_states { 0 } else { k + 1 };
                 let (t, q) = (k as f64 * scenario.dt, &states[k * dof..(k + 1) * dof]);
                 black_box(controller.step(q, t).expect("a valid state"))
             })

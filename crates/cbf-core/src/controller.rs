@@ -287,6 +287,9 @@ struct TaskLayout {
 struct WarmHooks<Q> {
     from: fn(&mut Q, &QpSolution),
     reset: fn(&mut Q),
+    /// [`WarmStart::continues_from_last_solve`]: the solution of a solved step need not be
+    /// handed back (it is the solver's own, unchanged: the controller never writes it).
+    continues: bool,
 }
 
 /// The multi-task CBF controller (paper eq. 12 / 13, MATH.md sections 2 to 6).
@@ -373,6 +376,7 @@ impl<S, Q: WarmStart, P> Controller<S, Q, P> {
         self.warm = Some(WarmHooks {
             from: |q, s| q.warm_start_from(s),
             reset: |q| q.reset_warm_start(),
+            continues: self.solver.continues_from_last_solve(),
         });
     }
 }
@@ -645,10 +649,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             ub: has_bounds.then_some(&self.ub[..]),
         };
         if let Some(hooks) = &self.warm {
-            if self.warm_valid {
-                (hooks.from)(&mut self.solver, &self.solution);
-            } else {
+            if !self.warm_valid {
                 (hooks.reset)(&mut self.solver);
+            } else if !hooks.continues {
+                (hooks.from)(&mut self.solver, &self.solution);
             }
         }
         self.solver.solve(&qp, &mut self.solution)

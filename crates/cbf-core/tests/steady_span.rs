@@ -7,9 +7,8 @@ mod common;
 use std::cell::Cell;
 use std::ops::Range;
 
-use cbf_core::VelocityResolved;
-use cbf_core::{BallSet, CbfTask, ClassK, Controller, ControllerBuilder, StateSelection};
-use common::{track, ConstPriority};
+use cbf_core::{Controller, VelocityResolved};
+use common::{ball_and_three_targets, ConstPriority};
 use priority::{
     Event, FixedPriority, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot,
     Stack, TaskSet, TransitionMethod,
@@ -58,21 +57,7 @@ impl<P: Prioritization> Prioritization for Counted<P> {
 fn controller<P: Prioritization>(
     prioritization: P,
 ) -> Controller<VelocityResolved, ActiveSetSolver, P> {
-    // A ball to stay in (safety) and three soft targets pulling apart.
-    let ball = CbfTask::safety(
-        StateSelection::new([0, 1]),
-        BallSet::new([0.0, 0.0], 1.0, 1.0).unwrap(),
-        ClassK::linear(5.0).unwrap(),
-    );
-    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
-        .task("ball", ball)
-        .task("t1", track(&[0, 1], &[2.0, 0.0], 1.0, 1.0))
-        .task("t2", track(&[0, 1], &[-2.0, 0.0], 1.0, 1.0))
-        .task("t3", track(&[0, 1], &[0.0, 2.0], 1.0, 1.0))
-        .build::<ActiveSetSolver, _>(prioritization, Default::default())
-        .unwrap();
-    ctl.enable_warm_start();
-    ctl
+    ball_and_three_targets(prioritization, Default::default())
 }
 
 /// Runs both controllers over `times` (closed loop on the first one's commands) and asserts

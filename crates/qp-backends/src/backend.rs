@@ -187,6 +187,15 @@ impl WarmStart for AnySolver {
             AnySolver::Clarabel(_) => {}
         }
     }
+
+    fn continues_from_last_solve(&self) -> bool {
+        match self {
+            #[cfg(feature = "active-set")]
+            AnySolver::ActiveSet(s) => s.continues_from_last_solve(),
+            #[cfg(feature = "clarabel")]
+            AnySolver::Clarabel(_) => false,
+        }
+    }
 }
 
 /// The default backend's solver type: [`ActiveSetSolver`] when compiled in, else [`ClarabelSolver`].

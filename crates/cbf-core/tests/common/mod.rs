@@ -1,8 +1,12 @@
 //! Helpers shared by the integration tests: a constant prioritization and small task builders.
 #![allow(dead_code)] // each test binary uses a subset.
 
-use cbf_core::{AffineOutput, CbfTask, ClassK, FixedTarget, StateSelection, Tracking};
+use cbf_core::{
+    AffineOutput, BallSet, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget,
+    StateSelection, Tracking, VelocityResolved,
+};
 use priority::{InsertionForm, Prioritization};
+use qp_backends::WarmStart;
 
 /// A constant `K` and constant `rho`: the simplest `Prioritization`.
 #[derive(Debug, Clone)]
@@ -111,6 +115,28 @@ pub fn track_affine(
         Tracking::new(gamma_t, FixedTarget::new(target).unwrap()).unwrap(),
         ClassK::linear(alpha).unwrap(),
     )
+}
+
+/// A single integrator in the plane that must stay in the unit ball (safety) while three soft
+/// targets pull it apart (`t1` to (2, 0), `t2` to (-2, 0), `t3` to (0, 2)), warm-started.
+pub fn ball_and_three_targets<Q: WarmStart, P: Prioritization>(
+    prioritization: P,
+    settings: Q::Settings,
+) -> Controller<VelocityResolved, Q, P> {
+    let ball = CbfTask::safety(
+        StateSelection::new([0, 1]),
+        BallSet::new([0.0, 0.0], 1.0, 1.0).unwrap(),
+        ClassK::linear(5.0).unwrap(),
+    );
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .task("ball", ball)
+        .task("t1", track(&[0, 1], &[2.0, 0.0], 1.0, 1.0))
+        .task("t2", track(&[0, 1], &[-2.0, 0.0], 1.0, 1.0))
+        .task("t3", track(&[0, 1], &[0.0, 2.0], 1.0, 1.0))
+        .build::<Q, _>(prioritization, settings)
+        .unwrap();
+    ctl.enable_warm_start();
+    ctl
 }
 
 /// `a . u` for the row diagnostics checks.

@@ -554,4 +554,9 @@ impl WarmStart for ActiveSetSolver {
     fn reset_warm_start(&mut self) {
         self.warm_pending = false;
     }
+
+    /// With [`ActiveSetSettings::warm_start`]: an optimal solve remembers its working set.
+    fn continues_from_last_solve(&self) -> bool {
+        self.settings.warm_start
+    }
 }
