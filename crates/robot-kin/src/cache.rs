@@ -47,7 +47,7 @@ impl KinematicsCache {
     pub(crate) fn fill(&mut self, steps: &[Step], q: &[f64]) {
         let mut previous = IsometryMatrix3::identity();
         for ((frame, step), &qi) in self.joints.iter_mut().zip(steps).zip(q) {
-            *frame = joint_frame(&previous, &step.before, step.rotational, qi);
+            *frame = joint_frame(&previous, step, qi);
             previous = *frame;
         }
         self.q.copy_from_slice(q);

@@ -19,13 +19,70 @@ use crate::urdf;
 /// cross product can overflow to infinity or NaN. Beyond it the result is an error.
 pub const MAX_COORDINATE: f64 = 1e100;
 
+/// How far (absolute) an entry of a constant rotation may be from 0 or +-1 and still be taken as
+/// exactly that: a URDF `rpy` of `+-pi/2` gives `cos(pi/2) = 6.1e-17` for 0.
+const QUARTER_TURN_TOL: f64 = 1e-15;
+
+/// The rotation of a [`Step`]'s constant transform, with the forms of Denavit-Hartenberg arms
+/// (link twists of 0 and `+-pi/2`, as on the Panda) told apart: for those the forward pass
+/// picks and negates the previous frame's axes instead of multiplying by the matrix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Twist {
+    /// No rotation.
+    None,
+    /// A quarter turn about x, `Rx(pi/2)`: the axes `(x, y, z)` become `(x, z, -y)`.
+    QuarterX,
+    /// `Rx(-pi/2)`: the axes become `(x, -z, y)`.
+    MinusQuarterX,
+    /// Any other rotation.
+    General,
+}
+
+impl Twist {
+    /// The twist `rotation` is within [`QUARTER_TURN_TOL`] of, entry by entry, and that
+    /// rotation exactly (`rotation` itself for [`Twist::General`]).
+    fn of(rotation: &Rotation3<f64>) -> (Self, Rotation3<f64>) {
+        for twist in [Twist::None, Twist::QuarterX, Twist::MinusQuarterX] {
+            let (c, s) = match twist {
+                Twist::None => (1.0, 0.0),
+                Twist::QuarterX => (0.0, 1.0),
+                _ => (0.0, -1.0),
+            };
+            #[rustfmt::skip]
+            let rx = Matrix3::new(
+                1.0, 0.0, 0.0,
+                0.0, c, -s,
+                0.0, s, c,
+            );
+            if (rotation.matrix() - rx).abs().max() <= QUARTER_TURN_TOL {
+                return (twist, Rotation3::from_matrix_unchecked(rx));
+            }
+        }
+        (Twist::General, *rotation)
+    }
+}
+
 /// One variable joint as the forward pass sees it: the constant transform from the previous
 /// joint's internal frame (after its motion) to this joint's internal frame (before its motion),
 /// in which the joint axis is `+z`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Step {
     pub(crate) before: IsometryMatrix3<f64>,
+    twist: Twist,
     pub(crate) rotational: bool,
+}
+
+impl Step {
+    /// The step through `before`; a rotation within [`QUARTER_TURN_TOL`] of no turn or a
+    /// quarter turn about x is stored as that rotation, exactly.
+    pub(crate) fn new(before: IsometryMatrix3<f64>, rotational: bool) -> Self {
+        let (twist, rotation) = Twist::of(&before.rotation);
+        Self {
+            before: IsometryMatrix3::from_parts(before.translation, rotation),
+            twist,
+            rotational,
+        }
+    }
 }
 
 /// Where a link of the chain sits: rigidly on the internal frame of joint `joint` (`None`: on the
@@ -40,7 +97,9 @@ pub(crate) struct Anchor {
 /// base-to-tip order.
 ///
 /// Built once (from a URDF or [`SerialChain::panda`]); evaluated with [`SerialChain::forward`]
-/// into a caller-owned [`KinematicsCache`]. Fixed joints are folded into constant transforms;
+/// into a caller-owned [`KinematicsCache`]. Fixed joints are folded into constant transforms; a
+/// constant rotation ahead of a joint that is within 1e-15 per entry of no turn or of a quarter
+/// turn about x (a URDF `rpy` of `+-pi/2` reads `cos(pi/2) = 6.1e-17`) is taken as exactly that;
 /// joints off the base-to-tip path are ignored. Every pose and Jacobian is expressed in the
 /// **base link frame**; lengths are in metres, angles in radians.
 #[derive(Debug, Clone)]
@@ -117,10 +176,9 @@ impl SerialChain {
                     // Rot(axis, q) = A Rz(q) A^T with A z = axis: the joint's internal frame is
                     // the URDF joint frame times A, and the child link sits at A^T from it.
                     let align = align_z_to(&motion.axis);
-                    chain.steps.push(Step {
-                        before: to_joint * align,
-                        rotational: motion.kind.is_rotational(),
-                    });
+                    chain
+                        .steps
+                        .push(Step::new(to_joint * align, motion.kind.is_rotational()));
                     anchor = Anchor {
                         joint: Some(chain.steps.len() - 1),
                         offset: IsometryMatrix3::from_parts(Default::default(), align.inverse()),
@@ -260,18 +318,17 @@ impl SerialChain {
 /// The internal frame of a joint after its motion, from the previous joint's frame:
 /// `previous * before * Rz(q)` (rotational) or `previous * before * Tz(q)` (prismatic), with
 /// the products written out on column arrays (about twice as fast as composing nalgebra
-/// isometries here).
+/// isometries here); a [`Twist`] of 0 or `+-pi/2` about x picks and negates columns.
 #[inline(always)]
 pub(crate) fn joint_frame(
     previous: &IsometryMatrix3<f64>,
-    before: &IsometryMatrix3<f64>,
-    rotational: bool,
+    step: &Step,
     q: f64,
 ) -> IsometryMatrix3<f64> {
     let a: [[f64; 3]; 3] = (*previous.rotation.matrix()).into();
-    let b: [[f64; 3]; 3] = (*before.rotation.matrix()).into();
+    let b: [[f64; 3]; 3] = (*step.before.rotation.matrix()).into();
     let ta: [f64; 3] = previous.translation.vector.into();
-    let tb: [f64; 3] = before.translation.vector.into();
+    let tb: [f64; 3] = step.before.translation.vector.into();
     // a * v for a column vector v.
     let apply = |v: [f64; 3]| -> [f64; 3] {
         [
@@ -280,12 +337,16 @@ pub(crate) fn joint_frame(
             a[0][2] * v[0] + a[1][2] * v[1] + a[2][2] * v[2],
         ]
     };
-    let mut x = apply(b[0]);
-    let mut y = apply(b[1]);
-    let z = apply(b[2]);
+    let minus = |v: [f64; 3]| v.map(|e| -e);
+    let (mut x, mut y, z) = match step.twist {
+        Twist::None => (a[0], a[1], a[2]),
+        Twist::QuarterX => (a[0], a[2], minus(a[1])),
+        Twist::MinusQuarterX => (a[0], minus(a[2]), a[1]),
+        Twist::General => (apply(b[0]), apply(b[1]), apply(b[2])),
+    };
     let at = apply(tb);
     let mut t = [at[0] + ta[0], at[1] + ta[1], at[2] + ta[2]];
-    if rotational {
+    if step.rotational {
         let (s, c) = crate::trig::sin_cos(q);
         let (x0, y0) = (x, y);
         x = [
@@ -305,4 +366,91 @@ pub(crate) fn joint_frame(
         Translation3::from(t),
         Rotation3::from_matrix_unchecked(Matrix3::from([x, y, z])),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use std::f64::consts::FRAC_PI_2;
+    use test_kit::SplitMix64;
+
+    fn pose(roll: f64, pitch: f64, yaw: f64, t: [f64; 3]) -> IsometryMatrix3<f64> {
+        IsometryMatrix3::from_parts(
+            Translation3::new(t[0], t[1], t[2]),
+            Rotation3::from_euler_angles(roll, pitch, yaw),
+        )
+    }
+
+    fn max_diff(a: &IsometryMatrix3<f64>, b: &IsometryMatrix3<f64>) -> f64 {
+        (a.to_homogeneous() - b.to_homogeneous()).abs().max()
+    }
+
+    #[test]
+    fn twists_of_dh_arms_are_recognised_and_stored_exactly() {
+        for (roll, twist) in [
+            (0.0, Twist::None),
+            (FRAC_PI_2, Twist::QuarterX),
+            (-FRAC_PI_2, Twist::MinusQuarterX),
+            (0.3, Twist::General),
+            (FRAC_PI_2 + 1e-12, Twist::General),
+        ] {
+            let before = pose(roll, 0.0, 0.0, [0.0825, -0.316, 1.9e-17]);
+            let step = Step::new(before, true);
+            assert_eq!(step.twist, twist, "roll {roll}");
+            assert_eq!(step.before.translation, before.translation);
+            if twist == Twist::General {
+                assert_eq!(step.before, before);
+            } else {
+                let m = step.before.rotation.matrix();
+                assert!(m.iter().all(|&v| v == 0.0 || v.abs() == 1.0), "{m}");
+                assert!(max_diff(&step.before, &before) <= QUARTER_TURN_TOL);
+            }
+        }
+        // A quarter turn about another axis is a general rotation here.
+        assert_eq!(
+            Step::new(pose(0.0, FRAC_PI_2, 0.0, [0.0; 3]), true).twist,
+            Twist::General
+        );
+        // The Panda's joints all sit behind no twist or a quarter turn about x.
+        let panda = SerialChain::panda();
+        assert!(panda.steps().iter().all(|s| s.twist != Twist::General));
+        assert!(panda.steps().iter().any(|s| s.twist == Twist::QuarterX));
+        assert!(panda
+            .steps()
+            .iter()
+            .any(|s| s.twist == Twist::MinusQuarterX));
+    }
+
+    /// Each twist's column picking against the general product on the same (exact) transform
+    /// and against nalgebra's composition: from arbitrary previous frames, at angles over
+    /// several turns, rotational and prismatic.
+    #[test]
+    fn picking_columns_equals_the_general_product() {
+        let mut rng = SplitMix64::new(7);
+        for case in 0..300 {
+            let mut r = || rng.uniform(-4.0, 4.0);
+            let previous = pose(r(), r(), r(), [r(), 0.5, -1.0]);
+            let roll = [0.0, FRAC_PI_2, -FRAC_PI_2][case % 3];
+            let (q, offset) = (2.0 * r(), r());
+            let step = Step::new(pose(roll, 0.0, 0.0, [0.0825, offset, 0.1]), case % 4 != 0);
+            let general = Step {
+                twist: Twist::General,
+                ..step
+            };
+            let (fast, slow) = (
+                joint_frame(&previous, &step, q),
+                joint_frame(&previous, &general, q),
+            );
+            assert!(max_diff(&fast, &slow) <= 1e-15, "case {case}");
+            let motion = if step.rotational {
+                let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), q);
+                IsometryMatrix3::from_parts(Translation3::identity(), rz)
+            } else {
+                IsometryMatrix3::from_parts(Translation3::new(0.0, 0.0, q), Rotation3::identity())
+            };
+            let composed = previous * step.before * motion;
+            assert!(max_diff(&fast, &composed) <= 1e-14, "case {case}");
+        }
+    }
 }
