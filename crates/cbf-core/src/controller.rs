@@ -217,7 +217,6 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                 g[qp_row * n_z + n_u + s] = -1.0;
             }
         }
-        write_k_rows(&mut g, &k, n_dense, n_u, n_soft);
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
         Ok(Controller {
@@ -248,6 +247,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             k,
             rho,
             steady: None,
+            k_rows_stale: true,
             p,
             q: vec![0.0; n_z],
             g,
@@ -324,8 +324,11 @@ pub struct Controller<S, Q, P> {
     time_solves: bool,
     /// The prioritization's steady span ([`Prioritization::steady_span`]) at the last time it
     /// was read: while a step's time is in it, `K`, `rho` and the rows of `K` in `G` are left as
-    /// that read wrote them.
+    /// they are.
     steady: Option<Range<f64>>,
+    /// Whether `K` was read since its rows were last written into `G` (they are written with the
+    /// rest of the QP, so that a step that fails before leaves `G` as the last assembled QP).
+    k_rows_stale: bool,
     system: S,
     solver: Q,
     prioritization: P,
@@ -496,8 +499,8 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         Ok(())
     }
 
-    /// Reads `K(t)` and `rho(t)`, checks them finite, writes the rows of `K` into `G` and
-    /// remembers the span over which they hold.
+    /// Reads `K(t)` and `rho(t)`, checks them finite, and remembers the span over which they
+    /// hold (the rows of `K` are written into `G` by [`Controller::fill_qp`]).
     fn read_prioritization(&mut self, t: f64) -> Result<(), StepError> {
         self.steady = None;
         self.prioritization.k_at(t, &mut self.k);
@@ -512,8 +515,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 });
             }
         }
-        // The rows of K (their right-hand sides stay 0 from the builder).
-        write_k_rows(&mut self.g, &self.k, self.n_dense, self.n_u, self.n_soft);
+        self.k_rows_stale = true;
         self.steady = self.prioritization.steady_span(t);
         Ok(())
     }
@@ -612,6 +614,11 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 *gz = -scale * a;
             }
             *h = -rho * self.b[r];
+        }
+        // The rows of K, when read since they were written (their right-hand sides stay 0).
+        if self.k_rows_stale {
+            write_k_rows(&mut self.g, &self.k, self.n_dense, n_u, self.n_soft);
+            self.k_rows_stale = false;
         }
         if self.bound_rows.is_empty() {
             return Ok(());

@@ -155,16 +155,120 @@ fn a_schedule_is_read_only_outside_its_steady_spans_and_steps_bit_for_bit() {
                 every.prioritization().k_reads.get(),
             );
             // Without spans: the builder's check and every step. With them: the steps inside a
-            // transition, the first step of each of the eight spans met (four forward, four
-            // on the way back) and the builder's check, at most.
+            // transition, the first step of each of the six spans met (four forward, two on
+            // the way back) and the builder's check, at most.
             let in_transition = (times.iter())
                 .filter(|&&t| (spec.events.iter()).any(|e| t >= e.time && t <= e.time + e.tau))
                 .count();
             assert_eq!(all, 1 + times.len(), "{what}");
             assert!(
-                read <= 1 + 8 + in_transition,
+                read <= 1 + 6 + in_transition,
                 "{what}: {read} reads, {in_transition} steps in a transition"
             );
         }
     }
+}
+
+/// Constant `K` (the chain t1 > t2 > t3) and `rho = 1`, except a NaN `rho` for `t` in `[1, 2)`;
+/// steady on `(-inf, 1)` and `[2, inf)`.
+struct NanRhoBetweenOneAndTwo(ConstPriority);
+
+impl Prioritization for NanRhoBetweenOneAndTwo {
+    fn n_tasks(&self) -> usize {
+        self.0.n_tasks()
+    }
+    fn n_rows(&self) -> usize {
+        self.0.n_rows()
+    }
+    fn k_at(&self, t: f64, k: &mut [f64]) {
+        self.0.k_at(t, k);
+    }
+    fn rho_at(&self, t: f64, rho: &mut [f64]) {
+        self.0.rho_at(t, rho);
+        if (1.0..2.0).contains(&t) {
+            rho[1] = f64::NAN;
+        }
+    }
+    fn insertion_form(&self) -> InsertionForm {
+        self.0.insertion_form()
+    }
+    fn steady_span(&self, t: f64) -> Option<Range<f64>> {
+        match t {
+            t if t < 1.0 => Some(f64::NEG_INFINITY..1.0),
+            t if t < 2.0 => None,
+            _ => Some(2.0..f64::INFINITY),
+        }
+    }
+}
+
+#[test]
+fn a_read_that_failed_is_not_kept_for_the_span_it_left() {
+    let mut ctl = controller(NanRhoBetweenOneAndTwo(ConstPriority::chain(
+        &[0, 1, 2],
+        3,
+        10.0,
+    )));
+    let x = [0.1, -0.2];
+    assert!(ctl.step(&x, 0.5).unwrap().is_solved());
+    let e = ctl.step(&x, 1.5).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            cbf_core::StepError::NonFinitePriority {
+                what: "rho",
+                index: 1,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    // Back in the first span: read again (a NaN rho kept from the failed read would make the
+    // QP's rows NaN and the step fall back).
+    assert!(ctl.step(&x, 0.6).unwrap().is_solved());
+    assert!(ctl.step(&x, 2.5).unwrap().is_solved());
+}
+
+/// A step that fails after reading a new `K` (here a task's `h` overflows) leaves the QP of the
+/// last step whole: `G` is not given the new rows of `K` next to the old task rows.
+#[test]
+fn a_step_that_fails_after_a_read_leaves_the_last_qp_whole() {
+    let spec = ScheduleSpec {
+        tasks: TaskSet::new(["t1", "t2", "t3"]).unwrap(),
+        initial: vec![
+            vec!["t1".to_owned()],
+            vec!["t2".to_owned()],
+            vec!["t3".to_owned()],
+        ],
+        events: vec![Event::swap(1.0, 0.0, Profile::Smoothstep, "t1", "t3")],
+        kappa: 10.0,
+        method: TransitionMethod::Jump,
+        insertion_form: InsertionForm::Inert,
+    };
+    let schedule = Schedule::new(&spec).unwrap();
+    let mut ctl = controller(schedule.clone());
+    let x = [0.1, -0.2];
+    assert!(ctl.step(&x, 0.5).unwrap().is_solved());
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (g0, h0) = (bits(ctl.last_qp().g.as_slice()), bits(ctl.last_qp().h));
+    // |x|^2 overflows: the ball's h is -inf, after K(1.5) (the swapped stack) was read.
+    let e = ctl.step(&[1e200, 0.0], 1.5).unwrap_err();
+    assert!(matches!(e, cbf_core::StepError::Task { .. }), "{e:?}");
+    assert_eq!(bits(ctl.last_qp().g.as_slice()), g0);
+    assert_eq!(bits(ctl.last_qp().h), h0);
+    // The next step writes the rows of K(1.6) (the last rows of G, slack columns).
+    assert!(ctl.step(&x, 1.6).unwrap().is_solved());
+    let (n_rows, n_tasks) = (schedule.n_rows(), schedule.n_tasks());
+    let mut k = vec![0.0; n_rows * n_tasks];
+    schedule.k_at(1.6, &mut k);
+    let g = ctl.last_qp().g;
+    let (m, n_z) = (g.nrows(), g.ncols());
+    for r in 0..n_rows {
+        let row = g.row(m - n_rows + r);
+        assert_eq!(
+            &row[n_z - n_tasks..],
+            &k[r * n_tasks..(r + 1) * n_tasks],
+            "row {r}"
+        );
+    }
+    assert_ne!(bits(g.as_slice()), g0);
 }

@@ -118,7 +118,8 @@ fn skipping_the_hand_back_steps_bit_for_bit_as_handing_it_back() {
     let (mut hands, handed) = controller(false);
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let mut x = [0.1, -0.2];
-    let (mut dual_iterations, mut fallbacks) = (0, 0);
+    // Dual iterations of warm-started solves (after a solved step): the working set changes.
+    let (mut warm_iterations, mut fallbacks, mut after_solved) = (0, 0, false);
     for k in 0..3000 {
         let t = k as f64 * 1e-3;
         let (a, b) = (skips.step(&x, t).unwrap(), hands.step(&x, t).unwrap());
@@ -126,14 +127,17 @@ fn skipping_the_hand_back_steps_bit_for_bit_as_handing_it_back() {
         assert_eq!(a.iterations, b.iterations, "step {k}");
         assert_eq!(bits(skips.u()), bits(hands.u()), "step {k}");
         assert_eq!(bits(skips.slacks()), bits(hands.slacks()), "step {k}");
-        dual_iterations += a.iterations;
+        if after_solved {
+            warm_iterations += a.iterations;
+        }
+        after_solved = a.is_solved();
         fallbacks += usize::from(matches!(a.outcome, StepOutcome::Fallback(_)));
         for (xi, ui) in x.iter_mut().zip(skips.u()) {
             *xi += 1e-3 * ui;
         }
     }
     assert_eq!(skipped.hand_backs.get(), 0);
-    // Handed back after every step but one that follows a solved one.
+    // Without skipping: before each step, a hand-back after a solved step, else a reset.
     assert_eq!(handed.hand_backs.get() + handed.resets.get(), 3000);
     assert!(
         handed.hand_backs.get() > 2900,
@@ -145,7 +149,7 @@ fn skipping_the_hand_back_steps_bit_for_bit_as_handing_it_back() {
     assert_eq!(skipped.resets.get(), 1 + fallbacks);
     assert_eq!(fallbacks, 6);
     assert!(
-        dual_iterations > 0,
+        warm_iterations > 0,
         "the working set changes during the run"
     );
 }

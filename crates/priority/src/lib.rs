@@ -173,7 +173,8 @@ pub enum TransitionMethod {
     Rotate,
 }
 
-/// The prioritization the controller reads at every step: `K(t)` and `rho(t)` as pure functions of t.
+/// The prioritization the controller reads: `K(t)` and `rho(t)` as pure functions of t, at every
+/// step or, where [`Prioritization::steady_span`] says they hold still, once per span.
 ///
 /// Tasks are the controller's *soft* tasks, indexed `0..n_tasks()`; `K` has a constant number of
 /// rows `n_rows()` and is written row-major (`n_rows x n_tasks`) as the constraint `K delta <= 0`.
@@ -189,11 +190,12 @@ pub trait Prioritization {
     fn rho_at(&self, t: f64, rho: &mut [f64]);
     /// How rows use `rho`.
     fn insertion_form(&self) -> InsertionForm;
-    /// An interval `[start, end)` that contains `t` and over which `K` and `rho` are, bit for
-    /// bit, what [`Prioritization::k_at`] and [`Prioritization::rho_at`] write at `t`: a
-    /// controller that read them at `t` may skip reading them again while its steps' times stay
-    /// in it (a [`crate::Schedule`] between two transitions, a [`crate::FixedPriority`] for all
-    /// time). The default, `None`, promises nothing and is always correct.
+    /// For a finite `t`: an interval `[start, end)` that contains `t` and over which `K` and
+    /// `rho` are, bit for bit, what [`Prioritization::k_at`] and [`Prioritization::rho_at`]
+    /// write at `t`: a controller that read them at `t` may skip reading them again while its
+    /// steps' times stay in it (a [`crate::Schedule`] between two transitions, a
+    /// [`crate::FixedPriority`] for all time). The default, `None`, promises nothing and is
+    /// always correct. Nothing is promised for a NaN or infinite `t`.
     fn steady_span(&self, t: f64) -> Option<Range<f64>> {
         let _ = t;
         None

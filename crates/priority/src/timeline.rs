@@ -26,6 +26,11 @@ impl Ramp {
         }
     }
 
+    /// Whether the segment holds a constant.
+    fn is_hold(&self) -> bool {
+        self.inv_dur == 0.0
+    }
+
     fn hold(t0: f64) -> Self {
         Self {
             t0,
@@ -144,7 +149,7 @@ impl Timeline {
     pub(crate) fn hold_span(&self, t: f64) -> Option<Range<f64>> {
         let k = self.locate(t);
         let end = self.starts.get(k + 1).copied().unwrap_or(f64::INFINITY);
-        (self.ramps[k].inv_dur == 0.0).then_some(self.starts[k]..end)
+        self.ramps[k].is_hold().then_some(self.starts[k]..end)
     }
 
     /// Writes the value at `t` into `out` (length `width`).
@@ -219,7 +224,11 @@ mod tests {
         assert_eq!(line.hold_span(1.0), None);
         assert_eq!(line.hold_span(2.999), None);
         assert_eq!(line.hold_span(3.0), Some(3.0..f64::INFINITY));
-        // Within each span, on both sides of its ramp's t0 = 0, the same bits (no -0 on one side).
+        // The hold bases store +0 for -0 (whatever `f64::max(-0, 0)` returns on this target,
+        // the sum in `eval` is then the base itself) ...
+        let mut hold_bases = line.base[..2].iter().chain(&line.base[4..]);
+        assert!(hold_bases.all(|v| v.to_bits() != (-0.0_f64).to_bits()));
+        // ... and within each span, on both sides of its ramp's t0 = 0, eval gives the same bits.
         let bits = |t: f64| -> Vec<u64> { line.value(t).iter().map(|v| v.to_bits()).collect() };
         for (inside, span_at) in [
             ([-4.0, -1e-300, 0.0, 0.5, 0.999], -5.0),

@@ -1,4 +1,4 @@
-//! `K(t)` and `rho(t)` allocate nothing (the controller calls them every step).
+//! `K(t)` and `rho(t)` allocate nothing (the controller calls them at every step of a transition).
 
 #[global_allocator]
 static ALLOC: test_kit::CountingAllocator = test_kit::CountingAllocator;

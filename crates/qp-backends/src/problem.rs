@@ -351,9 +351,10 @@ pub trait WarmStart: QpSolver {
     /// Forget any remembered working set: the next solve starts cold.
     fn reset_warm_start(&mut self);
     /// Whether the next solve after one that returned [`QpStatus::Optimal`] starts from that
-    /// solve's own solution without being handed it back through [`WarmStart::warm_start_from`]:
-    /// a control loop that would hand back exactly that solution may then skip the call. The
-    /// default, `false`, is always correct.
+    /// solve's own active set without being handed its solution back through
+    /// [`WarmStart::warm_start_from`]: a control loop that would hand back exactly that solution
+    /// may then skip the call. The answer must not change over the solver's life (a controller
+    /// reads it once). The default, `false`, is always correct.
     fn continues_from_last_solve(&self) -> bool {
         false
     }

@@ -7,7 +7,8 @@ mod common;
 
 use common::{assert_kkt, controller_problem, controller_problem_moved, same_x, Problem};
 use qp_backends::{
-    ActiveSetSettings, ActiveSetSolver, BoundState, QpSolution, QpSolver, QpStatus, WarmStart,
+    ActiveSetSettings, ActiveSetSolver, AnySettings, AnySolver, Backend, BoundState, QpSolution,
+    QpSolver, QpStatus, WarmStart,
 };
 use test_kit::SplitMix64;
 
@@ -245,4 +246,37 @@ fn cached_structure_follows_every_kind_of_change() {
         );
     }
     assert!(kinds_seen.iter().all(|&k| k > 30), "{kinds_seen:?}");
+}
+
+/// `continues_from_last_solve` says what `run_moving_robot(false)` shows: with `warm_start` on,
+/// the solver starts from its own last working set unasked (no dual iteration on any of the 49
+/// moving steps). With it off, it says it does not, and indeed the same sequence then costs dual
+/// iterations. `AnySolver` answers for the backend it runs (Clarabel has no warm start).
+#[test]
+fn continues_from_last_solve_says_whether_warm_start_is_on() {
+    let (solver, _) = run_moving_robot(false);
+    assert!(solver.continues_from_last_solve());
+    let dims = controller_problem(0.0).dims();
+    let mut off = ActiveSetSolver::new(dims, cold()).unwrap();
+    assert!(!off.continues_from_last_solve());
+    let mut sol = QpSolution::new(dims);
+    off.solve(&controller_problem(0.0).as_ref(), &mut sol)
+        .unwrap();
+    let info = off.solve(&moved(1).as_ref(), &mut sol).unwrap();
+    assert_eq!(info.status, QpStatus::Optimal);
+    assert!(
+        info.iterations > 0,
+        "a solve without warm start starts cold"
+    );
+
+    let any = |settings: AnySettings| AnySolver::new(dims, settings).unwrap();
+    let active_set = AnySettings::for_backend(Backend::ActiveSet);
+    assert!(any(active_set.clone()).continues_from_last_solve());
+    let active_set_cold = AnySettings {
+        active_set: cold(),
+        ..active_set
+    };
+    assert!(!any(active_set_cold).continues_from_last_solve());
+    #[cfg(feature = "clarabel")]
+    assert!(!any(AnySettings::for_backend(Backend::Clarabel)).continues_from_last_solve());
 }

@@ -20,45 +20,48 @@ use crate::urdf;
 pub const MAX_COORDINATE: f64 = 1e100;
 
 /// How far (absolute) an entry of a constant rotation may be from 0 or +-1 and still be taken as
-/// exactly that: a URDF `rpy` of `+-pi/2` gives `cos(pi/2) = 6.1e-17` for 0.
-const QUARTER_TURN_TOL: f64 = 1e-15;
+/// exactly that, for the rotations of [`LinkTwist`]: a URDF `rpy` of `+-pi/2` gives
+/// `cos(pi/2) = 6.1e-17` for 0.
+const LINK_TWIST_TOL: f64 = 1e-15;
 
-/// The rotation of a [`Step`]'s constant transform, with the forms of Denavit-Hartenberg arms
-/// (link twists of 0 and `+-pi/2`, as on the Panda) told apart: for those the forward pass
-/// picks and negates the previous frame's axes instead of multiplying by the matrix.
+/// The rotation of a [`Step`]'s constant transform, with the link twists of Denavit-Hartenberg
+/// arms (0 and `+-pi/2` about x, as on the Panda) told apart: for those the forward pass picks
+/// and negates the previous frame's axes instead of multiplying by the matrix.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Twist {
+enum LinkTwist {
     /// No rotation.
-    None,
-    /// A quarter turn about x, `Rx(pi/2)`: the axes `(x, y, z)` become `(x, z, -y)`.
+    Zero,
+    /// `Rx(pi/2)`: the axes `(x, y, z)` become `(x, z, -y)`.
     QuarterX,
     /// `Rx(-pi/2)`: the axes become `(x, -z, y)`.
     MinusQuarterX,
-    /// Any other rotation.
-    General,
+    /// Any other rotation, applied as a matrix.
+    Other,
 }
 
-impl Twist {
-    /// The twist `rotation` is within [`QUARTER_TURN_TOL`] of, entry by entry, and that
-    /// rotation exactly (`rotation` itself for [`Twist::General`]).
+/// The twists the forward pass picks columns for, with `(cos, sin)` of their angle about x.
+const EXACT_TWISTS: [(LinkTwist, f64, f64); 3] = [
+    (LinkTwist::Zero, 1.0, 0.0),
+    (LinkTwist::QuarterX, 0.0, 1.0),
+    (LinkTwist::MinusQuarterX, 0.0, -1.0),
+];
+
+impl LinkTwist {
+    /// The twist `rotation` is within [`LINK_TWIST_TOL`] of, entry by entry, and that rotation
+    /// exactly (`rotation` itself for [`LinkTwist::Other`]).
     fn of(rotation: &Rotation3<f64>) -> (Self, Rotation3<f64>) {
-        for twist in [Twist::None, Twist::QuarterX, Twist::MinusQuarterX] {
-            let (c, s) = match twist {
-                Twist::None => (1.0, 0.0),
-                Twist::QuarterX => (0.0, 1.0),
-                _ => (0.0, -1.0),
-            };
+        for (twist, c, s) in EXACT_TWISTS {
             #[rustfmt::skip]
             let rx = Matrix3::new(
                 1.0, 0.0, 0.0,
                 0.0, c, -s,
                 0.0, s, c,
             );
-            if (rotation.matrix() - rx).abs().max() <= QUARTER_TURN_TOL {
+            if (rotation.matrix() - rx).abs().max() <= LINK_TWIST_TOL {
                 return (twist, Rotation3::from_matrix_unchecked(rx));
             }
         }
-        (Twist::General, *rotation)
+        (LinkTwist::Other, *rotation)
     }
 }
 
@@ -67,16 +70,17 @@ impl Twist {
 /// in which the joint axis is `+z`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Step {
-    pub(crate) before: IsometryMatrix3<f64>,
-    twist: Twist,
+    /// Set by [`Step::new`] only: `twist` is derived from its rotation.
+    before: IsometryMatrix3<f64>,
+    twist: LinkTwist,
     pub(crate) rotational: bool,
 }
 
 impl Step {
-    /// The step through `before`; a rotation within [`QUARTER_TURN_TOL`] of no turn or a
-    /// quarter turn about x is stored as that rotation, exactly.
+    /// The step through `before`; a rotation within [`LINK_TWIST_TOL`] of a [`LinkTwist`] other
+    /// than [`LinkTwist::Other`] is stored as that rotation, exactly.
     pub(crate) fn new(before: IsometryMatrix3<f64>, rotational: bool) -> Self {
-        let (twist, rotation) = Twist::of(&before.rotation);
+        let (twist, rotation) = LinkTwist::of(&before.rotation);
         Self {
             before: IsometryMatrix3::from_parts(before.translation, rotation),
             twist,
@@ -318,7 +322,7 @@ impl SerialChain {
 /// The internal frame of a joint after its motion, from the previous joint's frame:
 /// `previous * before * Rz(q)` (rotational) or `previous * before * Tz(q)` (prismatic), with
 /// the products written out on column arrays (about twice as fast as composing nalgebra
-/// isometries here); a [`Twist`] of 0 or `+-pi/2` about x picks and negates columns.
+/// isometries here); a [`LinkTwist`] of 0 or `+-pi/2` about x picks and negates columns.
 #[inline(always)]
 pub(crate) fn joint_frame(
     previous: &IsometryMatrix3<f64>,
@@ -339,10 +343,10 @@ pub(crate) fn joint_frame(
     };
     let minus = |v: [f64; 3]| v.map(|e| -e);
     let (mut x, mut y, z) = match step.twist {
-        Twist::None => (a[0], a[1], a[2]),
-        Twist::QuarterX => (a[0], a[2], minus(a[1])),
-        Twist::MinusQuarterX => (a[0], minus(a[2]), a[1]),
-        Twist::General => (apply(b[0]), apply(b[1]), apply(b[2])),
+        LinkTwist::Zero => (a[0], a[1], a[2]),
+        LinkTwist::QuarterX => (a[0], a[2], minus(a[1])),
+        LinkTwist::MinusQuarterX => (a[0], minus(a[2]), a[1]),
+        LinkTwist::Other => (apply(b[0]), apply(b[1]), apply(b[2])),
     };
     let at = apply(tb);
     let mut t = [at[0] + ta[0], at[1] + ta[1], at[2] + ta[2]];
@@ -389,37 +393,37 @@ mod tests {
     #[test]
     fn twists_of_dh_arms_are_recognised_and_stored_exactly() {
         for (roll, twist) in [
-            (0.0, Twist::None),
-            (FRAC_PI_2, Twist::QuarterX),
-            (-FRAC_PI_2, Twist::MinusQuarterX),
-            (0.3, Twist::General),
-            (FRAC_PI_2 + 1e-12, Twist::General),
+            (0.0, LinkTwist::Zero),
+            (FRAC_PI_2, LinkTwist::QuarterX),
+            (-FRAC_PI_2, LinkTwist::MinusQuarterX),
+            (0.3, LinkTwist::Other),
+            (FRAC_PI_2 + 1e-12, LinkTwist::Other),
         ] {
             let before = pose(roll, 0.0, 0.0, [0.0825, -0.316, 1.9e-17]);
             let step = Step::new(before, true);
             assert_eq!(step.twist, twist, "roll {roll}");
             assert_eq!(step.before.translation, before.translation);
-            if twist == Twist::General {
+            if twist == LinkTwist::Other {
                 assert_eq!(step.before, before);
             } else {
                 let m = step.before.rotation.matrix();
                 assert!(m.iter().all(|&v| v == 0.0 || v.abs() == 1.0), "{m}");
-                assert!(max_diff(&step.before, &before) <= QUARTER_TURN_TOL);
+                assert!(max_diff(&step.before, &before) <= LINK_TWIST_TOL);
             }
         }
         // A quarter turn about another axis is a general rotation here.
         assert_eq!(
             Step::new(pose(0.0, FRAC_PI_2, 0.0, [0.0; 3]), true).twist,
-            Twist::General
+            LinkTwist::Other
         );
         // The Panda's joints all sit behind no twist or a quarter turn about x.
         let panda = SerialChain::panda();
-        assert!(panda.steps().iter().all(|s| s.twist != Twist::General));
-        assert!(panda.steps().iter().any(|s| s.twist == Twist::QuarterX));
+        assert!(panda.steps().iter().all(|s| s.twist != LinkTwist::Other));
+        assert!(panda.steps().iter().any(|s| s.twist == LinkTwist::QuarterX));
         assert!(panda
             .steps()
             .iter()
-            .any(|s| s.twist == Twist::MinusQuarterX));
+            .any(|s| s.twist == LinkTwist::MinusQuarterX));
     }
 
     /// Each twist's column picking against the general product on the same (exact) transform
@@ -435,14 +439,15 @@ mod tests {
             let (q, offset) = (2.0 * r(), r());
             let step = Step::new(pose(roll, 0.0, 0.0, [0.0825, offset, 0.1]), case % 4 != 0);
             let general = Step {
-                twist: Twist::General,
+                twist: LinkTwist::Other,
                 ..step
             };
             let (fast, slow) = (
                 joint_frame(&previous, &step, q),
                 joint_frame(&previous, &general, q),
             );
-            assert!(max_diff(&fast, &slow) <= 1e-15, "case {case}");
+            // Exactly equal: the general product multiplies by exact 0 and +-1.
+            assert_eq!(fast.to_homogeneous(), slow.to_homogeneous(), "case {case}");
             let motion = if step.rotational {
                 let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), q);
                 IsometryMatrix3::from_parts(Translation3::identity(), rz)

@@ -53,8 +53,8 @@ impl ConstPriority {
         self
     }
 
-    /// `K`, `rho` and the form of `p` at `t = 0`, as a prioritization that does not say it is
-    /// time-invariant (so a controller reads it at every step).
+    /// `K`, `rho` and the form of `p` at `t = 0`, as a prioritization with no steady span (so a
+    /// controller reads it at every step).
     pub fn read_from(p: &impl Prioritization) -> Self {
         let (n_rows, n_tasks) = (p.n_rows(), p.n_tasks());
         let (mut k, mut rho) = (vec![0.0; n_rows * n_tasks], vec![0.0; n_tasks]);
