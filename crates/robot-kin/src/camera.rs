@@ -212,9 +212,17 @@ impl Camera {
     ) -> Result<Projection, KinError> {
         let pose = cache.pose(&self.frame)?;
         let projection = self.project_from(&pose, p)?;
-        let rotation = pose.rotation;
         let inv_z = 1.0 / projection.depth();
         let s = projection.normalized;
+        // Joint j moves the point, seen from the camera, by d = -R' w_j (camera axes) with
+        // w_j = z_j x (p - o_j) (rotational) or z_j (prismatic); the image point by
+        // ((d_x - s_x d_z) / z, (d_y - s_y d_z) / z). With the camera's axes r_0, r_1, r_2 (the
+        // columns of R, base frame) that is (m_x . w_j, m_y . w_j) for the two fixed rows
+        // m_x = -(r_0 - s_x r_2) / z and m_y = -(r_1 - s_y r_2) / z.
+        let r = pose.rotation.matrix();
+        let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
+        let m_x = (r2 * s.x - r0) * inv_z;
+        let m_y = (r2 * s.y - r1) * inv_z;
         for j in 0..cache.dof() {
             if j >= self.frame.moved_by() {
                 write(j, 0.0, 0.0);
@@ -226,8 +234,7 @@ impl Camera {
             } else {
                 axis
             };
-            let d = -rotation.inverse_transform_vector(&world);
-            write(j, (d.x - s.x * d.z) * inv_z, (d.y - s.y * d.z) * inv_z);
+            write(j, m_x.dot(&world), m_y.dot(&world));
         }
         Ok(projection)
     }
