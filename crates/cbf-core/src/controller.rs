@@ -182,8 +182,6 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         let mut k = vec![0.0; n_k * n_soft];
         prioritization.k_at(self.check_time, &mut k);
         check_k(&k, n_k, n_soft, self.check_time)?;
-        // `rho` is read by the first step (no steady span is known yet).
-        let rho = vec![1.0; n_soft];
 
         let n_z = n_u + n_soft;
         let m = n_dense + n_k;
@@ -245,7 +243,8 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             h: vec![0.0; n_rows],
             dh_dt: vec![0.0; n_rows],
             k,
-            rho,
+            // Read, with K, by the first step (no steady span is known yet).
+            rho: vec![1.0; n_soft],
             steady: None,
             k_rows_stale: true,
             p,

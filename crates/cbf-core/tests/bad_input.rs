@@ -8,8 +8,8 @@ use cbf_core::{
     FallbackReason, FixedTarget, FnTarget, JointLimits, StateSelection, StepError, StepOutcome,
     Structure, Tracking, VelocityResolved,
 };
-use common::{track, ConstPriority};
-use priority::{InsertionForm, Prioritization};
+use common::{track, ConstPriority, NanDuring, Spoiled};
+use priority::InsertionForm;
 use qp_backends::{ActiveSetSolver, QpStatus};
 
 type Result<T> = std::result::Result<T, ConfigError>;
@@ -116,29 +116,6 @@ fn configuration_errors_are_typed() {
     ));
 }
 
-/// A prioritization whose `K` turns NaN after t = 1 s.
-struct NanAfter(ConstPriority);
-impl Prioritization for NanAfter {
-    fn n_tasks(&self) -> usize {
-        self.0.n_tasks()
-    }
-    fn n_rows(&self) -> usize {
-        self.0.n_rows()
-    }
-    fn k_at(&self, t: f64, k: &mut [f64]) {
-        self.0.k_at(t, k);
-        if t > 1.0 {
-            k[0] = f64::NAN;
-        }
-    }
-    fn rho_at(&self, t: f64, rho: &mut [f64]) {
-        self.0.rho_at(t, rho);
-    }
-    fn insertion_form(&self) -> InsertionForm {
-        self.0.insertion_form()
-    }
-}
-
 #[test]
 fn ill_formed_k_is_refused_at_configuration() {
     // T0 above T1 above T0: a cycle, no d > 0 with K d <= 0.
@@ -221,7 +198,14 @@ fn step_errors_are_typed_and_leave_no_nan() {
     let mut ctl = one_task(2)
         .task("other", track(&[1], &[1.0], 1.0, 1.0))
         .build::<ActiveSetSolver, _>(
-            NanAfter(ConstPriority::chain(&[0, 1], 2, 10.0)),
+            // K turns NaN from t = 1 s on.
+            NanDuring {
+                inner: ConstPriority::chain(&[0, 1], 2, 10.0),
+                what: Spoiled::K,
+                index: 0,
+                during: 1.0..f64::INFINITY,
+                spans: false,
+            },
             Default::default(),
         )
         .unwrap();

@@ -6,10 +6,10 @@
 mod common;
 
 use cbf_core::{
-    BallSet, BoxSet, CbfTask, ClassK, ControlAffine, ControllerBuilder, StateSelection, Structure,
+    BoxSet, CbfTask, ClassK, ControlAffine, ControllerBuilder, StateSelection, Structure,
     VelocityResolved,
 };
-use common::{track, ConstPriority};
+use common::{disc_safety, track, ConstPriority};
 use qp_backends::ActiveSetSolver;
 use test_kit::SplitMix64;
 
@@ -42,11 +42,7 @@ fn keep_set_is_forward_invariant_from_random_starts_inside() {
     let mut rng = SplitMix64::new(11);
     let dt = 1e-3;
     for _ in 0..8 {
-        let ball = CbfTask::safety(
-            StateSelection::new([0, 1]),
-            BallSet::new([0.0, 0.0], 1.0, 1.0).unwrap(),
-            ClassK::linear(rng.uniform(0.5, 5.0)).unwrap(),
-        );
+        let ball = disc_safety(1.0, rng.uniform(0.5, 5.0));
         let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
             .task("ball", ball)
             .task(

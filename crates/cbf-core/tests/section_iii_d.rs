@@ -8,7 +8,7 @@ mod common;
 use cbf_core::{
     BoxSet, CbfTask, ClassK, ControllerBuilder, Criticality, StateSelection, VelocityResolved,
 };
-use common::track;
+use common::{disc_safety, track};
 use priority::{FixedPriority, InsertionForm, Stack};
 use qp_backends::ActiveSetSolver;
 
@@ -124,11 +124,7 @@ fn two_safety_tasks_and_one_soft() {
         BoxSet::new([-1.0], [0.5], 1.0).unwrap(),
         ClassK::linear(5.0).unwrap(),
     );
-    let ball = CbfTask::safety(
-        StateSelection::new([0, 1]),
-        cbf_core::BallSet::new([0.0, 0.0], 0.8, 1.0).unwrap(),
-        ClassK::linear(5.0).unwrap(),
-    );
+    let ball = disc_safety(0.8, 5.0);
     let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
         .task("box", box_task)
         .task("ball", ball)

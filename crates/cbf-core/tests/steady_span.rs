@@ -8,7 +8,7 @@ use std::cell::Cell;
 use std::ops::Range;
 
 use cbf_core::{Controller, VelocityResolved};
-use common::{ball_and_three_targets, ConstPriority};
+use common::{ball_and_three_targets, ConstPriority, NanDuring, Spoiled};
 use priority::{
     Event, FixedPriority, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot,
     Stack, TaskSet, TransitionMethod,
@@ -169,45 +169,17 @@ fn a_schedule_is_read_only_outside_its_steady_spans_and_steps_bit_for_bit() {
     }
 }
 
-/// Constant `K` (the chain t1 > t2 > t3) and `rho = 1`, except a NaN `rho` for `t` in `[1, 2)`;
-/// steady on `(-inf, 1)` and `[2, inf)`.
-struct NanRhoBetweenOneAndTwo(ConstPriority);
-
-impl Prioritization for NanRhoBetweenOneAndTwo {
-    fn n_tasks(&self) -> usize {
-        self.0.n_tasks()
-    }
-    fn n_rows(&self) -> usize {
-        self.0.n_rows()
-    }
-    fn k_at(&self, t: f64, k: &mut [f64]) {
-        self.0.k_at(t, k);
-    }
-    fn rho_at(&self, t: f64, rho: &mut [f64]) {
-        self.0.rho_at(t, rho);
-        if (1.0..2.0).contains(&t) {
-            rho[1] = f64::NAN;
-        }
-    }
-    fn insertion_form(&self) -> InsertionForm {
-        self.0.insertion_form()
-    }
-    fn steady_span(&self, t: f64) -> Option<Range<f64>> {
-        match t {
-            t if t < 1.0 => Some(f64::NEG_INFINITY..1.0),
-            t if t < 2.0 => None,
-            _ => Some(2.0..f64::INFINITY),
-        }
-    }
-}
-
 #[test]
 fn a_read_that_failed_is_not_kept_for_the_span_it_left() {
-    let mut ctl = controller(NanRhoBetweenOneAndTwo(ConstPriority::chain(
-        &[0, 1, 2],
-        3,
-        10.0,
-    )));
+    // Constant K (the chain t1 > t2 > t3) and rho = 1, but a NaN rho of t2 for t in [1, 2);
+    // steady on (-inf, 1) and [2, inf).
+    let mut ctl = controller(NanDuring {
+        inner: ConstPriority::chain(&[0, 1, 2], 3, 10.0),
+        what: Spoiled::Rho,
+        index: 1,
+        during: 1.0..2.0,
+        spans: true,
+    });
     let x = [0.1, -0.2];
     assert!(ctl.step(&x, 0.5).unwrap().is_solved());
     let e = ctl.step(&x, 1.5).unwrap_err();

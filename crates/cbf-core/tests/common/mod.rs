@@ -7,6 +7,7 @@ use cbf_core::{
 };
 use priority::{InsertionForm, Prioritization};
 use qp_backends::WarmStart;
+use std::ops::Range;
 
 /// A constant `K` and constant `rho`: the simplest `Prioritization`.
 #[derive(Debug, Clone)]
@@ -88,6 +89,56 @@ impl Prioritization for ConstPriority {
     }
 }
 
+/// Which output of a prioritization [`NanDuring`] spoils.
+#[derive(Debug, Clone, Copy)]
+pub enum Spoiled {
+    K,
+    Rho,
+}
+
+/// `inner`, with entry `index` of `K` or `rho` NaN at the times in `during`. With `spans`, it
+/// reports the steady spans on either side of `during` (none within it); without, none at all.
+pub struct NanDuring {
+    pub inner: ConstPriority,
+    pub what: Spoiled,
+    pub index: usize,
+    pub during: Range<f64>,
+    pub spans: bool,
+}
+
+impl Prioritization for NanDuring {
+    fn n_tasks(&self) -> usize {
+        self.inner.n_tasks()
+    }
+    fn n_rows(&self) -> usize {
+        self.inner.n_rows()
+    }
+    fn k_at(&self, t: f64, k: &mut [f64]) {
+        self.inner.k_at(t, k);
+        if matches!(self.what, Spoiled::K) && self.during.contains(&t) {
+            k[self.index] = f64::NAN;
+        }
+    }
+    fn rho_at(&self, t: f64, rho: &mut [f64]) {
+        self.inner.rho_at(t, rho);
+        if matches!(self.what, Spoiled::Rho) && self.during.contains(&t) {
+            rho[self.index] = f64::NAN;
+        }
+    }
+    fn insertion_form(&self) -> InsertionForm {
+        self.inner.insertion_form()
+    }
+    fn steady_span(&self, t: f64) -> Option<Range<f64>> {
+        let Range { start, end } = self.during;
+        match t {
+            _ if !self.spans => None,
+            t if t < start => Some(f64::NEG_INFINITY..start),
+            t if t >= end => Some(end..f64::INFINITY),
+            _ => None,
+        }
+    }
+}
+
 /// Tracking of a fixed target on selected state entries, soft, linear gamma.
 pub fn track(
     indices: &[usize],
@@ -117,19 +168,24 @@ pub fn track_affine(
     )
 }
 
+/// Staying in the disc of `radius` about the origin on state entries 0 and 1 (safety, `h` in
+/// units of the state squared, linear gamma of slope `alpha`).
+pub fn disc_safety(radius: f64, alpha: f64) -> CbfTask<StateSelection, BallSet> {
+    CbfTask::safety(
+        StateSelection::new([0, 1]),
+        BallSet::new([0.0, 0.0], radius, 1.0).unwrap(),
+        ClassK::linear(alpha).unwrap(),
+    )
+}
+
 /// A single integrator in the plane that must stay in the unit ball (safety) while three soft
 /// targets pull it apart (`t1` to (2, 0), `t2` to (-2, 0), `t3` to (0, 2)), warm-started.
 pub fn ball_and_three_targets<Q: WarmStart, P: Prioritization>(
     prioritization: P,
     settings: Q::Settings,
 ) -> Controller<VelocityResolved, Q, P> {
-    let ball = CbfTask::safety(
-        StateSelection::new([0, 1]),
-        BallSet::new([0.0, 0.0], 1.0, 1.0).unwrap(),
-        ClassK::linear(5.0).unwrap(),
-    );
     let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
-        .task("ball", ball)
+        .task("ball", disc_safety(1.0, 5.0))
         .task("t1", track(&[0, 1], &[2.0, 0.0], 1.0, 1.0))
         .task("t2", track(&[0, 1], &[-2.0, 0.0], 1.0, 1.0))
         .task("t3", track(&[0, 1], &[0.0, 2.0], 1.0, 1.0))
