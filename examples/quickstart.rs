@@ -38,10 +38,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ClassK::linear(2.0)?,
     );
 
-    // Soft tasks, in the order they are added to the controller, are the columns of K.
+    // The soft tasks by name (each is bound to the controller's task of the same name) and
+    // their stack, highest level first.
     let tasks = TaskSet::new(["position", "posture"])?;
-    let stack = tasks.stack(&[["position"], ["posture"]])?;
-    let priorities = FixedPriority::from_stack(&stack, 100.0, InsertionForm::Inert)?;
+    let priorities = FixedPriority::new(
+        tasks,
+        &[["position"], ["posture"]],
+        100.0,
+        InsertionForm::Inert,
+    )?;
 
     let mut controller = ControllerBuilder::new(system)
         .task("limits", limits)

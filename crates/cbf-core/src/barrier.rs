@@ -7,7 +7,10 @@
 use std::fmt;
 use std::sync::Arc;
 
-use crate::error::{check_finite, check_finite_eval, check_positive, ConfigError, EvalError};
+use crate::error::{
+    check_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
+    SetTargetError,
+};
 
 /// A CBF `h(sigma, t)` with one or more rows over an output of dimension `sigma_dim`.
 pub trait Barrier {
@@ -28,6 +31,22 @@ pub trait Barrier {
         dh_dsigma: &mut [f64],
         dh_dt: &mut [f64],
     ) -> Result<(), EvalError>;
+    /// Sets the barrier's target `sigma_d` and its velocity `sigma_d'` (each of the target's
+    /// length; no velocity is 0), for barriers that have one that can be set ([`Tracking`] over a [`FixedTarget`]).
+    /// Must not allocate.
+    ///
+    /// # Errors
+    /// The default: [`SetTargetError::NotSettable`] (the barrier has no target).
+    fn set_target(
+        &mut self,
+        position: &[f64],
+        velocity: Option<&[f64]>,
+    ) -> Result<(), SetTargetError> {
+        let _ = (position, velocity);
+        Err(SetTargetError::NotSettable {
+            why: "the task has no target",
+        })
+    }
 }
 
 /// A desired output `sigma_d(t)` with its time derivative.
@@ -42,34 +61,103 @@ pub trait Target {
     fn constant(&self) -> Option<&[f64]> {
         None
     }
+    /// Sets `sigma_d` and `sigma_d'` (`None`: 0) from outside (a planner's output between
+    /// control steps); both are checked (length `dim`, finite) by the caller. Must not allocate.
+    ///
+    /// # Errors
+    /// The default: [`SetTargetError::NotSettable`] (for instance a function of time).
+    fn set(&mut self, position: &[f64], velocity: Option<&[f64]>) -> Result<(), SetTargetError> {
+        let _ = (position, velocity);
+        Err(SetTargetError::NotSettable {
+            why: "the target is a function of time",
+        })
+    }
 }
 
-/// A constant target.
+/// A target that holds its value until it is set again: constant, or fed by a planner between
+/// control steps ([`crate::Controller::set_target`]).
+///
+/// It holds a position `sigma_d` and a velocity `sigma_d'` (0 unless given). The velocity is
+/// the feed-forward of the tracking row: [`Tracking`]'s `dh/dt = 2 gamma_T (sigma - sigma_d) .
+/// sigma_d'`; the position is *not* extrapolated with it between sets (a loop that sets the
+/// target every step gives the value of this step and the velocity of the planner's trajectory).
+/// With a zero velocity the target reads as constant, as a [`FixedTarget::new`] one.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FixedTarget(Vec<f64>);
+pub struct FixedTarget {
+    position: Vec<f64>,
+    velocity: Vec<f64>,
+    /// Whether some entry of `velocity` is non-zero.
+    moving: bool,
+}
 
 impl FixedTarget {
-    /// The constant target `sigma_d`.
+    /// The constant target `sigma_d` (velocity 0).
     ///
     /// # Errors
     /// [`ConfigError::NonFinite`] for a NaN or infinite entry.
     pub fn new(sigma_d: impl Into<Vec<f64>>) -> Result<Self, ConfigError> {
-        let v = sigma_d.into();
-        check_finite("fixed target", &v)?;
-        Ok(Self(v))
+        let position = sigma_d.into();
+        check_finite("fixed target", &position)?;
+        Ok(Self {
+            velocity: vec![0.0; position.len()],
+            position,
+            moving: false,
+        })
+    }
+
+    /// The target's position `sigma_d`.
+    pub fn position(&self) -> &[f64] {
+        &self.position
+    }
+
+    /// The target's velocity `sigma_d'` (the last one set; 0 unless given).
+    pub fn velocity(&self) -> &[f64] {
+        &self.velocity
     }
 }
 
 impl Target for FixedTarget {
     fn dim(&self) -> usize {
-        self.0.len()
+        self.position.len()
     }
     fn at(&self, _t: f64, position: &mut [f64], velocity: &mut [f64]) {
-        position.copy_from_slice(&self.0);
-        velocity.fill(0.0);
+        position.copy_from_slice(&self.position);
+        velocity.copy_from_slice(&self.velocity);
     }
     fn constant(&self) -> Option<&[f64]> {
-        Some(&self.0)
+        (!self.moving).then_some(&self.position[..])
+    }
+    fn set(&mut self, position: &[f64], velocity: Option<&[f64]>) -> Result<(), SetTargetError> {
+        self.position.copy_from_slice(position);
+        match velocity {
+            Some(velocity) => self.velocity.copy_from_slice(velocity),
+            None => self.velocity.fill(0.0),
+        }
+        self.moving = self.velocity.iter().any(|&v| v != 0.0);
+        Ok(())
+    }
+}
+
+/// Checks a target value for [`Target::set`]: length `dim`, finite.
+pub(crate) fn check_target_value(
+    what: &'static str,
+    value: &[f64],
+    dim: usize,
+) -> Result<(), SetTargetError> {
+    if value.len() != dim {
+        return Err(SetTargetError::Dimension {
+            what,
+            expected: dim,
+            got: value.len(),
+        });
+    }
+    match first_non_finite(value) {
+        Some(index) => Err(SetTargetError::NonFinite {
+            what,
+            index,
+            value: value[index],
+        }),
+        None => Ok(()),
     }
 }
 
@@ -183,6 +271,20 @@ impl<T: Target> Barrier for Tracking<T> {
         h[0] = -self.gamma_t * sq;
         dh_dt[0] = 2.0 * self.gamma_t * along;
         Ok(())
+    }
+
+    /// Checks both values (length, finite), then hands them to the target.
+    fn set_target(
+        &mut self,
+        position: &[f64],
+        velocity: Option<&[f64]>,
+    ) -> Result<(), SetTargetError> {
+        let dim = self.target.dim();
+        check_target_value("position", position, dim)?;
+        if let Some(velocity) = velocity {
+            check_target_value("velocity", velocity, dim)?;
+        }
+        self.target.set(position, velocity)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::barrier::Barrier;
 use crate::class_k::ClassK;
-use crate::error::{ConfigError, EvalError};
+use crate::error::{ConfigError, EvalError, SetTargetError};
 use crate::output::Output;
 use crate::system::ControlAffine;
 use crate::task::{Criticality, Task, TaskRowsMut};
@@ -59,8 +59,8 @@ impl<O, B: Barrier> CbfTask<O, B> {
 impl<S, O, B> Task<S> for CbfTask<O, B>
 where
     S: ControlAffine + ?Sized,
-    O: Output<S>,
-    B: Barrier,
+    O: Output<S> + Send,
+    B: Barrier + Send,
 {
     fn n_rows(&self) -> usize {
         self.barrier.n_rows()
@@ -106,5 +106,12 @@ where
             self.output.pull_back(&self.jacobian, dsig_row, dh_row);
         }
         Ok(())
+    }
+    fn set_target(
+        &mut self,
+        position: &[f64],
+        velocity: Option<&[f64]>,
+    ) -> Result<(), SetTargetError> {
+        self.barrier.set_target(position, velocity)
     }
 }

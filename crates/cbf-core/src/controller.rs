@@ -4,13 +4,13 @@
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
-use priority::{InsertionForm, Prioritization};
+use priority::{Event, InsertionForm, LiveSchedule, Prioritization, PriorityError};
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart};
 
 use crate::class_k::ClassK;
 use crate::error::{
     all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
-    StepError,
+    StepError, TargetError,
 };
 use crate::report::{FallbackReason, RowsView, StepInfo, StepOutcome, TaskReport};
 use crate::system::{ControlAffine, Structure};
@@ -43,7 +43,8 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         }
     }
 
-    /// Appends a task named `name`. The soft tasks, in the order added, are the columns of `K`.
+    /// Appends a task named `name`. A soft task is bound to the prioritization's column of the
+    /// same name when the controller is built (the order of the calls does not matter).
     pub fn task(mut self, name: impl Into<String>, task: impl Task<S> + 'static) -> Self {
         self.names.push(name.into());
         self.tasks.push(Box::new(task));
@@ -83,12 +84,15 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         self
     }
 
-    /// Builds the controller: checks every task against the system, the prioritization against the
-    /// soft tasks (`n_tasks` equal, `K(t0)` well-formed), sizes all buffers and creates the solver.
+    /// Builds the controller: checks every task against the system, binds every soft task to the
+    /// prioritization's column of the same name (its slack is that column of `K`), checks
+    /// `K(t0)` well-formed, sizes all buffers and creates the solver.
     ///
     /// # Errors
     /// Any [`ConfigError`]: empty or duplicate names, dimension mismatches, `l <= 0`, bad weights,
-    /// an ill-formed `K`, or the backend refusing its settings.
+    /// a soft task the prioritization does not name ([`ConfigError::UnprioritizedTask`]) or a
+    /// name it ranks that is no soft task ([`ConfigError::NotASoftTask`]), an ill-formed `K`, or
+    /// the backend refusing its settings.
     pub fn build<Q: QpSolver, P: Prioritization>(
         mut self,
         prioritization: P,
@@ -130,10 +134,20 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             if count == 0 {
                 return Err(ConfigError::NoRows { task: name.clone() });
             }
-            let soft = (task.criticality() == Criticality::Soft).then(|| {
-                n_soft += 1;
-                n_soft - 1
-            });
+            // A soft task's slack is the prioritization's column of the same name.
+            let soft = match task.criticality() {
+                Criticality::Soft => {
+                    let column = prioritization.tasks().index_of(name).ok_or_else(|| {
+                        ConfigError::UnprioritizedTask {
+                            task: name.clone(),
+                            known: prioritization.tasks().names().join(", "),
+                        }
+                    })?;
+                    n_soft += 1;
+                    Some(column)
+                }
+                Criticality::Safety => None,
+            };
             let single = task
                 .single_state_rows()
                 .filter(|_| kinematic && soft.is_none());
@@ -172,12 +186,22 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             n_rows += count;
         }
 
-        if prioritization.n_tasks() != n_soft {
-            return Err(ConfigError::PrioritizationTasks {
-                expected: n_soft,
-                got: prioritization.n_tasks(),
-            });
+        // Every column must belong to a soft task (the names are unique on both sides, so the
+        // binding is then one to one and n_soft = n_tasks).
+        for (column, name) in prioritization.tasks().names().iter().enumerate() {
+            if !layout.iter().any(|lay| lay.soft == Some(column)) {
+                let what = if self.names.contains(name) {
+                    "a safety task (safety tasks have no slack and no priority)"
+                } else {
+                    "no task of the controller"
+                };
+                return Err(ConfigError::NotASoftTask {
+                    name: name.clone(),
+                    what,
+                });
+            }
         }
+        debug_assert_eq!(n_soft, prioritization.n_tasks());
         let n_k = prioritization.n_rows();
         let mut k = vec![0.0; n_k * n_soft];
         prioritization.k_at(self.check_time, &mut k);
@@ -247,6 +271,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             rho: vec![1.0; n_soft],
             steady: None,
             k_rows_stale: true,
+            last_time: None,
             p,
             q: vec![0.0; n_z],
             g,
@@ -294,7 +319,7 @@ struct WarmHooks<Q> {
 /// The multi-task CBF controller (paper eq. 12 / 13, MATH.md sections 2 to 6).
 ///
 /// Each [`Controller::step`] builds, for `z = (u, delta)` (`delta` one slack per soft task, in
-/// task order):
+/// the order of the prioritization's columns, [`priority::Prioritization::tasks`]):
 ///
 /// ```text
 /// minimize    u' W u + l |delta|^2
@@ -328,6 +353,8 @@ pub struct Controller<S, Q, P> {
     /// Whether `K` was read since its rows were last written into `G` (they are written with the
     /// rest of the QP, so that a step that fails before leaves `G` as the last assembled QP).
     k_rows_stale: bool,
+    /// The time of the latest step whose input was valid (live events may not start before it).
+    last_time: Option<f64>,
     system: S,
     solver: Q,
     prioritization: P,
@@ -392,6 +419,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     /// [`StepError`] for bad input; solver trouble is *not* an error (see the type's docs).
     pub fn step(&mut self, x: &[f64], t: f64) -> Result<StepInfo, StepError> {
         self.check_input(x, t)?;
+        self.last_time = Some(self.last_time.map_or(t, |last| last.max(t)));
         self.system.prepare(x).map_err(StepError::System)?;
         if !self.kinematic {
             self.system.drift(x, &mut self.f);
@@ -678,7 +706,8 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         &self.u
     }
 
-    /// The slacks `delta` of the last step, one per soft task in task order (0 after a fallback).
+    /// The slacks `delta` of the last step, one per soft task in the order of the
+    /// prioritization's columns (0 after a fallback; [`TaskReport::delta`] gives a task's own).
     pub fn slacks(&self) -> &[f64] {
         &self.delta
     }
@@ -772,6 +801,77 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     /// The prioritization.
     pub fn prioritization(&self) -> &P {
         &self.prioritization
+    }
+
+    /// The prioritization, to change it between steps; the next step reads `K` and `rho` again
+    /// (whatever its steady span said). Its task names must stay those the controller was built
+    /// with. For a [`LiveSchedule`], push events through [`Controller::push_event`] instead,
+    /// which also refuses events before the latest step.
+    pub fn prioritization_mut(&mut self) -> &mut P {
+        self.steady = None;
+        &mut self.prioritization
+    }
+
+    /// The time of the latest step given a valid state and time (`None` before the first).
+    pub fn last_step_time(&self) -> Option<f64> {
+        self.last_time
+    }
+
+    /// Sets the target of the task named `task` between steps: its position `sigma_d` and
+    /// velocity `sigma_d'` (`None`: 0), in the task's output units and frame (for an
+    /// end-effector position task, metres in the base frame; for a posture task, rad). No
+    /// allocation; a refused value changes nothing.
+    ///
+    /// The next step's row uses them as they are: `h = -gamma_T |sigma - sigma_d|^2` with this
+    /// `sigma_d`, and `dh/dt = 2 gamma_T (sigma - sigma_d) . sigma_d'` with this velocity as the
+    /// target's feed-forward (the paper's eq. 9 term for a moving target). The position is not
+    /// extrapolated between sets: a planner that sets the target every step gives the position
+    /// of this step and, if it has one, the velocity of its trajectory; without a velocity the
+    /// row treats the target as momentarily at rest.
+    ///
+    /// # Errors
+    /// [`TargetError::UnknownTask`] for a name no task has; [`TargetError::Task`] when the task
+    /// has no target that can be set (a safety set, a target given as a function of time), or
+    /// for a wrong length or a non-finite entry.
+    pub fn set_target(
+        &mut self,
+        task: &str,
+        position: &[f64],
+        velocity: Option<&[f64]>,
+    ) -> Result<(), TargetError> {
+        let Some(i) = self.names.iter().position(|n| n == task) else {
+            return Err(TargetError::UnknownTask {
+                name: task.to_owned(),
+                known: self.names.join(", "),
+            });
+        };
+        self.tasks[i]
+            .set_target(position, velocity)
+            .map_err(|source| TargetError::Task {
+                task: self.names[i].clone(),
+                source,
+            })
+    }
+}
+
+impl<S, Q> Controller<S, Q, LiveSchedule> {
+    /// Pushes a priority change while the controller runs ([`LiveSchedule::push`]): its
+    /// transition starts at `event.time` from the state `K` and `rho` are in then, and under
+    /// `rotate` keeps `K` well-formed whatever else is under way. The next step reads `K` again.
+    ///
+    /// # Errors
+    /// As [`LiveSchedule::push`]; in particular [`PriorityError::EventInPast`] for an event
+    /// that starts before this controller's latest step (or before an event already pushed).
+    /// Nothing changes on error.
+    pub fn push_event(&mut self, event: Event) -> Result<(), PriorityError> {
+        if let Some(t) = self.last_time {
+            // The controller reads K only when a step leaves a steady span: tell the schedule
+            // how far its past reaches.
+            self.prioritization.mark_read(t);
+        }
+        self.prioritization.push(event)?;
+        self.steady = None;
+        Ok(())
     }
 }
 

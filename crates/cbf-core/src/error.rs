@@ -101,13 +101,23 @@ pub enum ConfigError {
         /// `"frame"` or `"camera"`.
         what: &'static str,
     },
-    /// The prioritization's `K` has another number of columns than there are soft tasks.
-    #[error("the prioritization ranks {got} soft tasks but the controller has {expected}")]
-    PrioritizationTasks {
-        /// Number of soft tasks configured.
-        expected: usize,
-        /// `Prioritization::n_tasks()`.
-        got: usize,
+    /// A soft task whose name the prioritization does not know: it would have no column of `K`
+    /// (soft tasks are bound to the columns by name, never by position).
+    #[error("soft task '{task}' is not one of the prioritization's tasks ({known})")]
+    UnprioritizedTask {
+        /// The task's name.
+        task: String,
+        /// The prioritization's task names, comma-separated.
+        known: String,
+    },
+    /// The prioritization ranks a name that is not a soft task of the controller.
+    #[error("the prioritization ranks '{name}', which is {what}")]
+    NotASoftTask {
+        /// The name in the prioritization.
+        name: String,
+        /// `"no task of the controller"` or `"a safety task (safety tasks have no slack and no
+        /// priority)"`.
+        what: &'static str,
     },
     /// `K(t)` admits no `d > 0` with `K d <= 0`: the QP could be infeasible (MATH.md section 4).
     #[error("K({t}) is not well-formed (no d > 0 with K d <= 0): {source}")]
@@ -121,6 +131,61 @@ pub enum ConfigError {
     /// The QP backend refused its setup.
     #[error("QP backend: {0}")]
     Solver(#[from] QpError),
+}
+
+/// Why a task's target could not be set (the task is named by [`TargetError`]).
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SetTargetError {
+    /// The task has no target, or one that cannot be set from outside.
+    #[error("its target cannot be set: {why}")]
+    NotSettable {
+        /// Why (`"the task has no target"`, `"the target is a function of time"`, ...).
+        why: &'static str,
+    },
+    /// A value of the wrong length.
+    #[error("target {what} has {got} entries, expected {expected}")]
+    Dimension {
+        /// `"position"` or `"velocity"`.
+        what: &'static str,
+        /// The target's dimension.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A NaN or infinite entry.
+    #[error("target {what}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// `"position"` or `"velocity"`.
+        what: &'static str,
+        /// The entry.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// A target set through the controller that was refused; the target is left as it was.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum TargetError {
+    /// No task has that name.
+    #[error("no task is named '{name}' (tasks: {known})")]
+    UnknownTask {
+        /// The name given.
+        name: String,
+        /// The controller's task names, comma-separated.
+        known: String,
+    },
+    /// The task refused the value.
+    #[error("task '{task}': {source}")]
+    Task {
+        /// The task's name.
+        task: String,
+        /// What is wrong.
+        #[source]
+        source: SetTargetError,
+    },
 }
 
 /// A system or task cannot be evaluated at the given state and time.

@@ -25,8 +25,17 @@
 //! Insertion (Prop. 7, eq. 13) scales a soft row by `rho(t)`: [`priority::InsertionForm::Paper`]
 //! `a . u + delta >= rho b`, or [`priority::InsertionForm::Inert`] `rho a . u + delta >= rho b`,
 //! which is `delta >= 0` (no effect at all) at `rho = 0`.
-//! `K(t)` and `rho(t)` come from any [`priority::Prioritization`] (the soft tasks, in the order
-//! given, are its columns). At the optimum `delta >= 0` holds without being imposed.
+//! `K(t)` and `rho(t)` come from any [`priority::Prioritization`]; each soft task is bound to
+//! the column of the same name (never by position). At the optimum `delta >= 0` holds without
+//! being imposed.
+//!
+//! # A live loop
+//!
+//! Between steps a loop may set a tracking task's target ([`Controller::set_target`], with the
+//! target's velocity as feed-forward or none) and, with a [`priority::LiveSchedule`], change
+//! priorities at times no one knew in advance ([`Controller::push_event`]); neither allocates
+//! per step, and `Controller` is `Send` for every shipped system, task and backend, so it can be
+//! moved into a real-time thread.
 //!
 //! Built-in tasks: [`Tracking`] (paper Example 2, `h = -gamma_T |sigma - sigma_d(t)|^2`),
 //! [`JointLimits`] (`h_i = gamma_T (q_max_i - q_i)(q_i - q_min_i)`), and keep-inside sets
@@ -44,10 +53,10 @@
 //!
 //! ```
 //! use cbf_core::{BoxSet, CbfTask, ClassK, ControllerBuilder, FixedTarget, StateSelection, Tracking, VelocityResolved};
-//! use priority::{FixedPriority, InsertionForm, Stack};
+//! use priority::{FixedPriority, InsertionForm, TaskSet};
 //!
-//! // One soft task (column 0 of K), alone on its level: no priority rows.
-//! let prio = FixedPriority::from_stack(&Stack::from_indices(vec![vec![0]], 1)?, 10.0, InsertionForm::Inert)?;
+//! // One soft task, alone on its level: no priority rows.
+//! let prio = FixedPriority::new(TaskSet::new(["reach"])?, &[["reach"]], 10.0, InsertionForm::Inert)?;
 //! let gamma = ClassK::linear(1.0)?;
 //! let reach = CbfTask::soft(StateSelection::new([0]), Tracking::new(1.0, FixedTarget::new([1.0])?)?, gamma.clone());
 //! let stay = CbfTask::safety(StateSelection::new([0]), BoxSet::new([-2.0], [0.5], 1.0)?, gamma);
@@ -85,7 +94,7 @@ pub use barrier::{BallSet, Barrier, BoxSet, FixedTarget, FnTarget, Target, Targe
 pub use cbf_task::CbfTask;
 pub use class_k::{ClassK, CustomClassK};
 pub use controller::{Controller, ControllerBuilder};
-pub use error::{ConfigError, EvalError, StepError};
+pub use error::{ConfigError, EvalError, SetTargetError, StepError, TargetError};
 pub use joint_limits::JointLimits;
 pub use output::{AffineOutput, Output, StateSelection};
 pub use report::{FallbackReason, StepInfo, StepOutcome, TaskReport};

@@ -2,7 +2,7 @@
 //! them into QP rows (MATH.md section 2). Tasks never build the QP themselves.
 
 use crate::class_k::ClassK;
-use crate::error::{ConfigError, EvalError};
+use crate::error::{ConfigError, EvalError, SetTargetError};
 
 /// Whether a task may be relaxed (MATH.md section 3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,7 +29,10 @@ pub struct TaskRowsMut<'a> {
 ///
 /// `S` is the system type, so a task can read the system's per-step cache (for example forward
 /// kinematics filled by [`crate::ControlAffine::prepare`]). `evaluate` must not allocate.
-pub trait Task<S: ?Sized> {
+///
+/// Tasks are `Send`, so that a controller can be moved into a real-time thread, a Python object
+/// or a middleware callback.
+pub trait Task<S: ?Sized>: Send {
     /// Number of CBF rows the task contributes (constant).
     fn n_rows(&self) -> usize;
     /// Safety-critical or soft.
@@ -59,4 +62,20 @@ pub trait Task<S: ?Sized> {
         t: f64,
         rows: TaskRowsMut<'_>,
     ) -> Result<(), EvalError>;
+    /// Sets the task's target `sigma_d` and its velocity `sigma_d'` (`None`: 0) between steps (tracking
+    /// tasks over a [`crate::FixedTarget`]). Must not allocate; on error nothing changes.
+    ///
+    /// # Errors
+    /// The default: [`SetTargetError::NotSettable`] (the task has no target). Tracking tasks:
+    /// a wrong length or a non-finite entry.
+    fn set_target(
+        &mut self,
+        position: &[f64],
+        velocity: Option<&[f64]>,
+    ) -> Result<(), SetTargetError> {
+        let _ = (position, velocity);
+        Err(SetTargetError::NotSettable {
+            why: "the task has no target",
+        })
+    }
 }

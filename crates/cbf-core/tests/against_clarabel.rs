@@ -42,7 +42,10 @@ fn clarabel_solves_the_controllers_qp_to_the_same_u() {
         .task("position", position)
         .task("image", image)
         .slack_weight(3.0)
-        .build::<ActiveSetSolver, _>(ConstPriority::chain(&[1, 0], 2, 10.0), Default::default())
+        .build::<ActiveSetSolver, _>(
+            ConstPriority::chain(&[1, 0], 2, 10.0).named(&["position", "image"]),
+            Default::default(),
+        )
         .unwrap();
     let mut clarabel = None;
     let mut out = None;

@@ -54,7 +54,10 @@ fn configuration_errors_are_typed() {
     ));
     // l <= 0.
     assert!(matches!(
-        build(one_task(2).slack_weight(-1.0), ConstPriority::none(1)),
+        build(
+            one_task(2).slack_weight(-1.0),
+            ConstPriority::none(1).named(&["reach"])
+        ),
         Err(ConfigError::NotPositive {
             what: "slack weight l",
             ..
@@ -62,7 +65,10 @@ fn configuration_errors_are_typed() {
     ));
     // Input weights of the wrong length.
     assert!(matches!(
-        build(one_task(2).input_weights([1.0]), ConstPriority::none(1)),
+        build(
+            one_task(2).input_weights([1.0]),
+            ConstPriority::none(1).named(&["reach"])
+        ),
         Err(ConfigError::Dimension {
             what: "input weights",
             expected: 2,
@@ -72,7 +78,7 @@ fn configuration_errors_are_typed() {
     // A task reading a state entry that does not exist.
     let r: Result<()> = build(
         ControllerBuilder::new(VelocityResolved::new(2)).task("far", track(&[5], &[1.0], 1.0, 1.0)),
-        ConstPriority::none(1),
+        ConstPriority::none(1).named(&["far"]),
     );
     assert!(
         matches!(r, Err(ConfigError::Task { ref task, .. }) if task == "far"),
@@ -82,7 +88,7 @@ fn configuration_errors_are_typed() {
     let r = build(
         ControllerBuilder::new(VelocityResolved::new(2))
             .task("mismatch", track(&[0, 1], &[1.0], 1.0, 1.0)),
-        ConstPriority::none(1),
+        ConstPriority::none(1).named(&["mismatch"]),
     );
     assert!(matches!(r, Err(ConfigError::Task { .. })), "{r:?}");
     // Joint limits for more joints than the state has.
@@ -94,14 +100,33 @@ fn configuration_errors_are_typed() {
         ConstPriority::none(0),
     );
     assert!(matches!(r, Err(ConfigError::Task { .. })), "{r:?}");
-    // K with another number of columns than soft tasks.
-    assert!(matches!(
-        build(one_task(2), ConstPriority::none(2)),
-        Err(ConfigError::PrioritizationTasks {
-            expected: 1,
-            got: 2
-        })
-    ));
+    // Soft tasks are bound to K's columns by name: a soft task the prioritization does not
+    // name, a name that is no task, and a name that is a safety task are refused.
+    let r = build(one_task(2), ConstPriority::none(1));
+    assert_eq!(
+        r.unwrap_err().to_string(),
+        "soft task 'reach' is not one of the prioritization's tasks (t1)"
+    );
+    let r = build(
+        one_task(2),
+        ConstPriority::none(2).named(&["reach", "ghost"]),
+    );
+    assert_eq!(
+        r.unwrap_err().to_string(),
+        "the prioritization ranks 'ghost', which is no task of the controller"
+    );
+    let with_safety = one_task(2).task(
+        "limits",
+        JointLimits::new([-1.0; 2], [1.0; 2], 1.0, ClassK::default()).unwrap(),
+    );
+    let r = build(
+        with_safety,
+        ConstPriority::none(2).named(&["reach", "limits"]),
+    );
+    assert!(
+        matches!(r, Err(ConfigError::NotASoftTask { ref name, what }) if name == "limits" && what.starts_with("a safety task")),
+        "{r:?}"
+    );
     // Duplicate and empty names.
     let dup = one_task(2).task("reach", track(&[1], &[1.0], 1.0, 1.0));
     assert!(matches!(
@@ -119,7 +144,7 @@ fn configuration_errors_are_typed() {
 #[test]
 fn ill_formed_k_is_refused_at_configuration() {
     // T0 above T1 above T0: a cycle, no d > 0 with K d <= 0.
-    let mut p = ConstPriority::chain(&[0, 1], 2, 10.0);
+    let mut p = ConstPriority::chain(&[0, 1], 2, 10.0).named(&["reach", "other"]);
     p.k = vec![1.0, -0.1, -0.1, 1.0];
     p.n_rows = 2;
     let r = one_task(2)
@@ -137,14 +162,15 @@ fn ill_formed_k_is_refused_at_configuration() {
         r.err()
     );
     // kappa <= 1 is refused by the priority crate's stack builder.
-    let stack = priority::Stack::from_indices(vec![vec![0], vec![1]], 2).unwrap();
-    assert!(priority::FixedPriority::from_stack(&stack, 1.0, InsertionForm::Inert).is_err());
+    let tasks = priority::TaskSet::new(["reach", "other"]).unwrap();
+    let levels = [["reach"], ["other"]];
+    assert!(priority::FixedPriority::new(tasks, &levels, 1.0, InsertionForm::Inert).is_err());
 }
 
 #[test]
 fn step_errors_are_typed_and_leave_no_nan() {
     let mut ctl = one_task(2)
-        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .build::<ActiveSetSolver, _>(ConstPriority::none(1).named(&["reach"]), Default::default())
         .unwrap();
     assert_eq!(
         ctl.step(&[0.0], 0.0),
@@ -178,7 +204,10 @@ fn step_errors_are_typed_and_leave_no_nan() {
     );
     let mut ctl = ControllerBuilder::new(VelocityResolved::new(1))
         .task("moving", bad)
-        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .build::<ActiveSetSolver, _>(
+            ConstPriority::none(1).named(&["moving"]),
+            Default::default(),
+        )
         .unwrap();
     assert!(ctl.step(&[0.5], 0.5).unwrap().is_solved());
     let err = ctl.step(&[0.5], 2.0).unwrap_err();
@@ -188,7 +217,7 @@ fn step_errors_are_typed_and_leave_no_nan() {
     );
 
     // Non-finite K: caught at configuration (at the check time) ...
-    let mut p = ConstPriority::chain(&[0, 1], 2, 10.0);
+    let mut p = ConstPriority::chain(&[0, 1], 2, 10.0).named(&["reach", "other"]);
     p.k[0] = f64::NAN;
     let r = one_task(2)
         .task("other", track(&[1], &[1.0], 1.0, 1.0))
@@ -200,7 +229,7 @@ fn step_errors_are_typed_and_leave_no_nan() {
         .build::<ActiveSetSolver, _>(
             // K turns NaN from t = 1 s on.
             NanDuring {
-                inner: ConstPriority::chain(&[0, 1], 2, 10.0),
+                inner: ConstPriority::chain(&[0, 1], 2, 10.0).named(&["reach", "other"]),
                 what: Spoiled::K,
                 index: 0,
                 during: 1.0..f64::INFINITY,
@@ -317,7 +346,9 @@ fn degenerate_row_on_target_gives_no_nan_and_no_slack() {
             .task("on_target", track(&[0, 1], &[0.3, -0.2], 1.0, 1.0))
             .task("other", track(&[0], &[1.0], 1.0, 1.0))
             .build::<ActiveSetSolver, _>(
-                ConstPriority::chain(&[0, 1], 2, 10.0).with_rho(vec![1.0, 1.0], form),
+                ConstPriority::chain(&[0, 1], 2, 10.0)
+                    .named(&["on_target", "other"])
+                    .with_rho(vec![1.0, 1.0], form),
                 Default::default(),
             )
             .unwrap();
@@ -393,7 +424,10 @@ fn non_finite_task_values_name_the_first_bad_task_and_field() {
             .task("reach", track(&[0], &[1.0], 1.0, 1.0))
             .task("first", poisoned(field))
             .task("second", poisoned("h"))
-            .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+            .build::<ActiveSetSolver, _>(
+                ConstPriority::none(1).named(&["reach"]),
+                Default::default(),
+            )
             .unwrap();
         assert!(ctl.step(&[0.5, 0.0], 0.5).unwrap().is_solved());
         let err = ctl.step(&[0.5, 0.0], 2.0).unwrap_err();
@@ -428,7 +462,10 @@ fn an_overflowing_right_hand_side_names_its_task_and_row() {
             builder = builder.task("later", poisoned);
         }
         let mut ctl = builder
-            .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+            .build::<ActiveSetSolver, _>(
+                ConstPriority::none(1).named(&["reach"]),
+                Default::default(),
+            )
             .unwrap();
         let err = ctl.step(&[0.0, 0.0], 2.0).unwrap_err();
         assert!(

@@ -49,7 +49,10 @@ fn keep_set_is_forward_invariant_from_random_starts_inside() {
                 "reach",
                 track(&[0, 1], &[3.0, -2.0], 1.0, rng.uniform(0.5, 5.0)),
             )
-            .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+            .build::<ActiveSetSolver, _>(
+                ConstPriority::none(1).named(&["reach"]),
+                Default::default(),
+            )
             .unwrap();
         let r = rng.uniform(0.0, 0.95);
         let phi = rng.uniform(0.0, std::f64::consts::TAU);
@@ -115,7 +118,7 @@ fn double_integrator_keeps_its_velocity_box_and_is_not_an_arm() {
     let mut ctl = ControllerBuilder::new(DoubleIntegrator)
         .task("speed", speed)
         .task("fast", track(&[1], &[2.0], 1.0, 5.0))
-        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .build::<ActiveSetSolver, _>(ConstPriority::none(1).named(&["fast"]), Default::default())
         .unwrap();
     let dt = 1e-3;
     let mut x = [0.0, 0.0];
@@ -135,7 +138,7 @@ fn double_integrator_keeps_its_velocity_box_and_is_not_an_arm() {
     let reach = track(&[0], &[1.0], 1.0, 1.0);
     let mut ctl = ControllerBuilder::new(DoubleIntegrator)
         .task("p", reach)
-        .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+        .build::<ActiveSetSolver, _>(ConstPriority::none(1).named(&["p"]), Default::default())
         .unwrap();
     ctl.step(&[0.0, 0.3], 0.0).unwrap();
     // Position output: dh/dx g = 0 (relative degree 2), so the row is 0.u + delta >= b with

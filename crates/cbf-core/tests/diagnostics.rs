@@ -10,7 +10,7 @@ mod common;
 use cbf_core::{ClassK, ControllerBuilder, JointLimits};
 use cbf_core::{TaskReport, VelocityResolved};
 use common::{disc_safety, dot, track, ConstPriority};
-use priority::{FixedPriority, InsertionForm, Stack};
+use priority::{FixedPriority, InsertionForm, TaskSet};
 use qp_backends::{ActiveSetSolver, BoundState};
 
 const DT: f64 = 1e-3;
@@ -19,8 +19,8 @@ const DT: f64 = 1e-3;
 fn row_values_and_active_flags_agree_with_the_qp_and_the_working_set() {
     let limits = JointLimits::new([-1.0, -1.0], [0.5, 1.0], 1.0, ClassK::linear(5.0).unwrap());
     let ball = disc_safety(0.8, 5.0);
-    let stack = Stack::from_indices(vec![vec![0]], 1).unwrap();
-    let prio = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let tasks = TaskSet::new(["reach"]).unwrap();
+    let prio = FixedPriority::new(tasks, &[["reach"]], 10.0, InsertionForm::Inert).unwrap();
     let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
         .task("limits", limits.unwrap())
         .task("ball", ball)
@@ -89,7 +89,9 @@ fn soft_rows_match_the_qp_in_both_insertion_forms_and_at_every_rho() {
     const TOL: f64 = 1e-7;
     for form in [InsertionForm::Inert, InsertionForm::Paper] {
         // reach above away (kappa = 10), their insertion gains set by the test.
-        let prio = ConstPriority::chain(&[0, 1], 2, 10.0).with_rho(vec![0.6, 0.0], form);
+        let prio = ConstPriority::chain(&[0, 1], 2, 10.0)
+            .named(&["reach", "away"])
+            .with_rho(vec![0.6, 0.0], form);
         let ball = disc_safety(0.8, 5.0);
         let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
             .task("ball", ball)

@@ -24,7 +24,10 @@ fn run(with_second: Option<InsertionForm>) -> (Vec<[f64; 3]>, Vec<f64>) {
     let b = ControllerBuilder::new(VelocityResolved::new(3)).task("main", main);
     let mut ctl = match with_second {
         None => b
-            .build::<ActiveSetSolver, _>(ConstPriority::none(1), Default::default())
+            .build::<ActiveSetSolver, _>(
+                ConstPriority::none(1).named(&["main"]),
+                Default::default(),
+            )
             .unwrap(),
         Some(form) => {
             let spec = ScheduleSpec {

@@ -30,7 +30,10 @@ fn step_does_not_allocate() {
             "b",
             track_affine(&[1.0, 0.0, 0.0, 1.0], &[0.0], &[-1.0], 1.0, 1.0),
         )
-        .build::<ActiveSetSolver, _>(ConstPriority::chain(&[1, 0], 2, 10.0), Default::default())
+        .build::<ActiveSetSolver, _>(
+            ConstPriority::chain(&[1, 0], 2, 10.0).named(&["a", "b"]),
+            Default::default(),
+        )
         .unwrap();
     let mut x = [0.1, -0.2, 0.3, 0.0];
     ctl.step(&x, 0.0).unwrap();
@@ -78,12 +81,24 @@ fn robot_step_does_not_allocate() {
         .task("limits", limits)
         .task("position", position)
         .task("visual", visual)
-        .build::<ActiveSetSolver, _>(ConstPriority::chain(&[1, 0], 2, 10.0), Default::default())
+        .build::<ActiveSetSolver, _>(
+            ConstPriority::chain(&[1, 0], 2, 10.0).named(&["position", "visual"]),
+            Default::default(),
+        )
         .unwrap();
     let mut q = panda::READY;
     ctl.step(&q, 0.0).unwrap();
     for k in 1..200 {
-        let (info, n) = test_kit::allocations_during(|| ctl.step(&q, k as f64 * 1e-3).unwrap());
+        // A target set between steps (with and without its velocity) allocates nothing either.
+        let t = k as f64 * 1e-3;
+        let ((), n) = test_kit::allocations_during(|| {
+            let position = [0.4, 0.1 + 0.05 * t, 0.5];
+            let velocity = [0.0, 0.05, 0.0];
+            let velocity = (k % 2 == 0).then_some(&velocity[..]);
+            ctl.set_target("position", &position, velocity).unwrap();
+        });
+        assert_eq!(n, 0, "set_target before step {k} allocated {n} times");
+        let (info, n) = test_kit::allocations_during(|| ctl.step(&q, t).unwrap());
         assert_eq!(n, 0, "robot step {k} allocated {n} times");
         assert!(info.is_solved());
         for (qi, ui) in q.iter_mut().zip(ctl.u()) {

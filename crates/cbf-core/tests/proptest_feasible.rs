@@ -7,7 +7,7 @@ use cbf_core::{
     AffineOutput, CbfTask, ClassK, ControllerBuilder, FixedTarget, JointLimits, Tracking,
     VelocityResolved,
 };
-use priority::{FixedPriority, InsertionForm, Stack};
+use priority::{FixedPriority, InsertionForm, Stack, TaskSet};
 use proptest::prelude::*;
 use qp_backends::ActiveSetSolver;
 use test_kit::SplitMix64;
@@ -64,7 +64,8 @@ fn run_case(seed: u64, n_soft: usize, kappa: f64, l: f64, inert: bool) {
         InsertionForm::Paper
     };
     let stack = Stack::from_indices(levels, n_soft).unwrap();
-    let prio = FixedPriority::from_stack(&stack, kappa, form).unwrap();
+    let names = TaskSet::new((0..n_soft).map(|i| format!("t{i}"))).unwrap();
+    let prio = FixedPriority::from_stack(names, &stack, kappa, form).unwrap();
     let (k, n_rows) = stack.chain_matrix(kappa).unwrap();
     let mut ctl = builder
         .build::<ActiveSetSolver, _>(prio, Default::default())

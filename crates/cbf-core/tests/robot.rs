@@ -142,8 +142,7 @@ fn a_frame_of_another_chain_is_refused_at_configuration() {
         Tracking::new(1.0, FixedTarget::new([0.4, 0.0, 0.4]).unwrap()).unwrap(),
         ClassK::linear(1.0).unwrap(),
     );
-    let stack = priority::Stack::from_indices(vec![vec![0]], 1).unwrap();
-    let prio = priority::FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let prio = alone("position");
     let r = ControllerBuilder::new(RobotSystem::panda())
         .task("position", position)
         .build::<ActiveSetSolver, _>(prio, Default::default());
@@ -163,8 +162,7 @@ fn point_behind_the_camera_is_a_typed_step_error() {
         Tracking::new(1.0, FixedTarget::new([0.0, 0.0]).unwrap()).unwrap(),
         ClassK::linear(1.0).unwrap(),
     );
-    let stack = priority::Stack::from_indices(vec![vec![0]], 1).unwrap();
-    let prio = priority::FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let prio = alone("visual");
     let mut ctl = ControllerBuilder::new(system)
         .task("visual", visual)
         .build::<ActiveSetSolver, _>(prio, Default::default())
@@ -175,4 +173,10 @@ fn point_behind_the_camera_is_a_typed_step_error() {
         "{err:?}"
     );
     assert!(ctl.u().iter().all(|v| v.is_finite()));
+}
+
+/// One soft task `name`, alone in the stack.
+fn alone(name: &str) -> priority::FixedPriority {
+    let tasks = priority::TaskSet::new([name]).unwrap();
+    priority::FixedPriority::new(tasks, &[[name]], 10.0, InsertionForm::Inert).unwrap()
 }

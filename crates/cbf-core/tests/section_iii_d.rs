@@ -16,10 +16,11 @@ const KAPPA: f64 = 10.0;
 /// Solver tolerance for row checks (active-set primal tolerance is 1e-9 relative).
 const TOL: f64 = 1e-8;
 
-/// The priority crate's fixed stack (levels of soft-task indices, highest first), chain K.
-fn stack(levels: Vec<Vec<usize>>, n_tasks: usize) -> FixedPriority {
+/// The priority crate's fixed stack (levels of indices into `names`, highest first), chain K.
+fn stack(levels: Vec<Vec<usize>>, names: &[&str]) -> FixedPriority {
     FixedPriority::from_stack(
-        &Stack::from_indices(levels, n_tasks).unwrap(),
+        priority::TaskSet::new(names.iter().copied()).unwrap(),
+        &Stack::from_indices(levels, names.len()).unwrap(),
         KAPPA,
         InsertionForm::Inert,
     )
@@ -33,7 +34,10 @@ fn same_level_tasks_are_not_ranked_between_themselves() {
         .task("t1", track(&[0, 1], &[1.0, 0.0], 1.0, 1.0))
         .task("t2", track(&[0, 1], &[-1.0, 0.0], 1.0, 1.0))
         .task("t3", track(&[0, 1], &[0.0, -1.0], 1.0, 1.0))
-        .build::<ActiveSetSolver, _>(stack(vec![vec![0], vec![1, 2]], 3), Default::default())
+        .build::<ActiveSetSolver, _>(
+            stack(vec![vec![0], vec![1, 2]], &["t1", "t2", "t3"]),
+            Default::default(),
+        )
         .unwrap();
     assert!(ctl.step(&[0.1, 0.2], 0.0).unwrap().is_solved());
     let d = ctl.slacks();
@@ -53,7 +57,7 @@ fn three_soft_tasks_in_strict_order_t1_t3_t2() {
         .task("t2", track(&[0, 1], &[-1.0, 0.0], 1.0, 1.0))
         .task("t3", track(&[0, 1], &[0.0, -1.0], 1.0, 1.0))
         .build::<ActiveSetSolver, _>(
-            stack(vec![vec![0], vec![2], vec![1]], 3),
+            stack(vec![vec![0], vec![2], vec![1]], &["t1", "t2", "t3"]),
             Default::default(),
         );
     let mut ctl = ctl.unwrap();
@@ -93,7 +97,7 @@ fn one_safety_and_two_prioritised_soft_tasks_in_both_orders() {
             .task("right", track(&[0], &[1.0], 1.0, 1.0))
             .task("left", track(&[0], &[-1.0], 1.0, 1.0))
             .build::<ActiveSetSolver, _>(
-                stack(order.iter().map(|&t| vec![t]).collect(), 2),
+                stack(order.iter().map(|&t| vec![t]).collect(), &["right", "left"]),
                 Default::default(),
             )
             .unwrap();
@@ -129,7 +133,7 @@ fn two_safety_tasks_and_one_soft() {
         .task("box", box_task)
         .task("ball", ball)
         .task("reach", track(&[0, 1], &[2.0, 2.0], 1.0, 1.0))
-        .build::<ActiveSetSolver, _>(stack(vec![vec![0]], 1), Default::default())
+        .build::<ActiveSetSolver, _>(stack(vec![vec![0]], &["reach"]), Default::default())
         .unwrap();
     let mut x = [0.0, 0.0];
     let dt = 1e-3;

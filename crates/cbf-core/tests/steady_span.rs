@@ -11,7 +11,7 @@ use cbf_core::{Controller, VelocityResolved};
 use common::{ball_and_three_targets, ConstPriority, NanDuring, Spoiled};
 use priority::{
     Event, FixedPriority, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot,
-    Stack, TaskSet, TransitionMethod,
+    TaskSet, TransitionMethod,
 };
 use qp_backends::ActiveSetSolver;
 
@@ -33,8 +33,8 @@ impl<P> Counted<P> {
 }
 
 impl<P: Prioritization> Prioritization for Counted<P> {
-    fn n_tasks(&self) -> usize {
-        self.inner.n_tasks()
+    fn tasks(&self) -> &priority::TaskSet {
+        self.inner.tasks()
     }
     fn n_rows(&self) -> usize {
         self.inner.n_rows()
@@ -102,8 +102,7 @@ fn assert_same_steps<P: Prioritization, R: Prioritization>(
 fn a_fixed_stack_is_read_once_and_steps_bit_for_bit_as_reading_it_every_step() {
     for form in [InsertionForm::Inert, InsertionForm::Paper] {
         // T1 > T3, T2 left out of the stack: its rho is 0, not the buffer's initial 1.
-        let stack = Stack::from_indices(vec![vec![0], vec![2]], 3).unwrap();
-        let fixed = FixedPriority::from_stack(&stack, 10.0, form).unwrap();
+        let fixed = FixedPriority::new(common::numbered(3), &[["t1"], ["t3"]], 10.0, form).unwrap();
         let mut once = controller(Counted::new(fixed.clone(), true));
         let mut every = controller(ConstPriority::read_from(&fixed));
         let times: Vec<f64> = (0..2000).map(|k| k as f64 * 1e-3).collect();

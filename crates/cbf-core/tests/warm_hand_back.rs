@@ -9,7 +9,7 @@ use std::rc::Rc;
 
 use cbf_core::{Controller, StepOutcome, VelocityResolved};
 use common::{ball_and_three_targets, ConstPriority};
-use priority::{FixedPriority, InsertionForm, Stack};
+use priority::{FixedPriority, InsertionForm};
 use qp_backends::{
     ActiveSetSettings, ActiveSetSolver, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver,
     QpStatus, WarmStart,
@@ -88,8 +88,13 @@ fn controller(
     Controller<VelocityResolved, Counting, ConstPriority>,
     Rc<Calls>,
 ) {
-    let stack = Stack::from_indices(vec![vec![0], vec![1], vec![2]], 3).unwrap();
-    let fixed = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let fixed = FixedPriority::new(
+        common::numbered(3),
+        &[["t1"], ["t2"], ["t3"]],
+        10.0,
+        InsertionForm::Inert,
+    )
+    .unwrap();
     let calls = Rc::new(Calls::default());
     let settings = Settings {
         inner: ActiveSetSettings::default(),

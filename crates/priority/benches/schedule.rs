@@ -73,7 +73,8 @@ fn config() -> Criterion {
 fn bench_fixed(c: &mut Criterion) {
     let stack =
         priority::Stack::from_indices(vec![vec![0], vec![1], vec![2, 3], vec![4]], 5).unwrap();
-    let fixed = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
+    let tasks = priority::TaskSet::new(["t0", "t1", "t2", "t3", "t4"]).unwrap();
+    let fixed = FixedPriority::from_stack(tasks, &stack, 10.0, InsertionForm::Inert).unwrap();
     let mut rng = SplitMix64::new(42);
     let times: Vec<f64> = (0..1024).map(|_| rng.uniform(-1.0, 13.0)).collect();
     let mut k = vec![0.0; fixed.n_rows() * fixed.n_tasks()];

@@ -53,6 +53,13 @@ pub enum Origin {
         /// The kind of change the event makes.
         kind: EventKind,
     },
+    /// An event pushed into a [`crate::LiveSchedule`] while it runs.
+    Pushed {
+        /// 0-based count of the events pushed before it (refused ones included).
+        index: usize,
+        /// The kind of change the event makes.
+        kind: EventKind,
+    },
 }
 
 impl fmt::Display for Origin {
@@ -61,6 +68,7 @@ impl fmt::Display for Origin {
             Origin::Stack => f.write_str("stack"),
             Origin::InitialStack => f.write_str("initial stack"),
             Origin::Event { index, kind } => write!(f, "event {index} ({kind})"),
+            Origin::Pushed { index, kind } => write!(f, "pushed event {index} ({kind})"),
         }
     }
 }
@@ -196,6 +204,29 @@ pub enum PriorityError {
         level: usize,
         /// Levels available.
         n_levels: usize,
+    },
+    /// An event pushed into a [`crate::LiveSchedule`] starts before a time already read or an
+    /// event already pushed: the past cannot change.
+    #[error("{at}: starts at t = {time} s, before t = {earliest} s ({why}); a live event must start at or after it")]
+    EventInPast {
+        /// The event.
+        at: Origin,
+        /// Its time, in seconds.
+        time: f64,
+        /// The earliest time it could start, in seconds.
+        earliest: f64,
+        /// What fixed that time (`the last time read`, `the last event pushed`).
+        why: &'static str,
+    },
+    /// A task set and a stack (or matrix) of different sizes.
+    #[error("{what}: the task set has {expected} tasks, the {what} has {got}")]
+    TaskCount {
+        /// What was given with the task set (`stack`, `matrix`).
+        what: &'static str,
+        /// Number of names in the task set.
+        expected: usize,
+        /// Number of tasks it has.
+        got: usize,
     },
     /// Two events at the same instant both concern one task (or one of them replaces the whole
     /// stack): their combined effect would depend on an order the user did not state.

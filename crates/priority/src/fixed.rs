@@ -1,14 +1,16 @@
 //! A constant prioritization: one `K` for all time.
 
 use crate::error::PriorityError;
-use crate::stack::Stack;
+use crate::stack::{Stack, TaskSet};
 use crate::well_formed::check_well_formed;
 use crate::{InsertionForm, Prioritization};
 use std::ops::Range;
 
-/// A constant, well-formed `K` and constant `rho` (paper eq. (10) with `K delta <= 0`).
+/// A constant, well-formed `K` and constant `rho` (paper eq. (10) with `K delta <= 0`) over named
+/// soft tasks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FixedPriority {
+    tasks: TaskSet,
     k: Vec<f64>,
     n_rows: usize,
     rho: Vec<f64>,
@@ -17,47 +19,78 @@ pub struct FixedPriority {
 }
 
 impl FixedPriority {
-    /// The paper's chain matrix of `stack` ([`Stack::chain_matrix`]). Tasks in the stack have
-    /// `rho = 1`; tasks of the set that the stack does not list have `rho = 0` (not inserted),
-    /// exactly as in a [`crate::Schedule`] without events.
+    /// The paper's chain matrix of the stack `levels` (names of `tasks`, highest level first;
+    /// [`Stack::chain_matrix`]). Tasks in the stack have `rho = 1`; tasks of the set that the
+    /// stack does not list have `rho = 0` (not inserted), exactly as in a [`crate::Schedule`]
+    /// without events.
     ///
     /// # Errors
+    /// As [`TaskSet::stack`] for the levels; [`PriorityError::InvalidKappa`] unless `kappa` is
+    /// finite and `> 1`.
+    pub fn new<L, S>(
+        tasks: TaskSet,
+        levels: &[L],
+        kappa: f64,
+        insertion_form: InsertionForm,
+    ) -> Result<Self, PriorityError>
+    where
+        L: AsRef<[S]>,
+        S: AsRef<str>,
+    {
+        let stack = tasks.stack(levels)?;
+        Self::from_stack(tasks, &stack, kappa, insertion_form)
+    }
+
+    /// As [`FixedPriority::new`], from a stack of task indices (columns of `tasks`).
+    ///
+    /// # Errors
+    /// [`PriorityError::TaskCount`] when the stack is not over `tasks.len()` tasks;
     /// [`PriorityError::InvalidKappa`] unless `kappa` is finite and `> 1`.
     pub fn from_stack(
+        tasks: TaskSet,
         stack: &Stack,
         kappa: f64,
         insertion_form: InsertionForm,
     ) -> Result<Self, PriorityError> {
+        if stack.n_tasks() != tasks.len() {
+            return Err(PriorityError::TaskCount {
+                what: "stack",
+                expected: tasks.len(),
+                got: stack.n_tasks(),
+            });
+        }
         let (k, n_rows) = stack.chain_matrix(kappa)?;
         let rho = (0..stack.n_tasks())
             .map(|t| f64::from(u8::from(stack.contains(t))))
             .collect();
-        Self::checked(k, n_rows, stack.n_tasks(), rho, insertion_form)
+        Self::checked(tasks, k, n_rows, rho, insertion_form)
     }
 
-    /// A user-given `K` (row-major, `n_rows x n_tasks`), checked well-formed; every task has
+    /// A user-given `K` (row-major, `n_rows x tasks.len()`), checked well-formed; every task has
     /// `rho = 1`.
     ///
     /// # Errors
     /// As [`check_well_formed`].
     pub fn from_matrix(
+        tasks: TaskSet,
         k: Vec<f64>,
         n_rows: usize,
-        n_tasks: usize,
         insertion_form: InsertionForm,
     ) -> Result<Self, PriorityError> {
-        Self::checked(k, n_rows, n_tasks, vec![1.0; n_tasks], insertion_form)
+        let rho = vec![1.0; tasks.len()];
+        Self::checked(tasks, k, n_rows, rho, insertion_form)
     }
 
     fn checked(
+        tasks: TaskSet,
         k: Vec<f64>,
         n_rows: usize,
-        n_tasks: usize,
         rho: Vec<f64>,
         insertion_form: InsertionForm,
     ) -> Result<Self, PriorityError> {
-        let certificate = check_well_formed(&k, n_rows, n_tasks)?;
+        let certificate = check_well_formed(&k, n_rows, tasks.len())?;
         Ok(Self {
+            tasks,
             k,
             n_rows,
             rho,
@@ -78,8 +111,8 @@ impl FixedPriority {
 }
 
 impl Prioritization for FixedPriority {
-    fn n_tasks(&self) -> usize {
-        self.rho.len()
+    fn tasks(&self) -> &TaskSet {
+        &self.tasks
     }
 
     fn n_rows(&self) -> usize {
@@ -114,8 +147,14 @@ mod tests {
 
     #[test]
     fn stack_and_matrix_forms() {
+        let tasks = TaskSet::new(["a", "b", "c"]).unwrap();
         let stack = Stack::from_indices(vec![vec![1], vec![0]], 3).unwrap();
-        let fixed = FixedPriority::from_stack(&stack, 3.0, InsertionForm::Paper).unwrap();
+        let fixed =
+            FixedPriority::from_stack(tasks.clone(), &stack, 3.0, InsertionForm::Paper).unwrap();
+        assert_eq!(
+            FixedPriority::new(tasks.clone(), &[["b"], ["a"]], 3.0, InsertionForm::Paper),
+            Ok(fixed.clone())
+        );
         assert_eq!((fixed.n_rows(), fixed.n_tasks()), (1, 3));
         let (mut k, mut rho) = (vec![0.0; 3], vec![0.0; 3]);
         fixed.k_at(0.0, &mut k);
@@ -126,11 +165,21 @@ mod tests {
             fixed.steady_span(-3.0),
             Some(f64::NEG_INFINITY..f64::INFINITY)
         );
-        let e = FixedPriority::from_matrix(vec![1.0, 1.0], 1, 2, InsertionForm::Inert).unwrap_err();
+        let two = TaskSet::new(["a", "b"]).unwrap();
+        let e = FixedPriority::from_matrix(two.clone(), vec![1.0, 1.0], 1, InsertionForm::Inert)
+            .unwrap_err();
         assert!(matches!(e, PriorityError::NotWellFormed { .. }));
         assert!(matches!(
-            FixedPriority::from_stack(&stack, 1.0, InsertionForm::Inert),
+            FixedPriority::from_stack(tasks, &stack, 1.0, InsertionForm::Inert),
             Err(PriorityError::InvalidKappa { .. })
         ));
+        assert_eq!(
+            FixedPriority::from_stack(two, &stack, 3.0, InsertionForm::Inert),
+            Err(PriorityError::TaskCount {
+                what: "stack",
+                expected: 2,
+                got: 3
+            })
+        );
     }
 }

@@ -60,6 +60,16 @@
 //!   over `tau` (for a swap it passes, half-way, through `delta_i + delta_j <= 0`: not well-formed);
 //! * [`TransitionMethod::Jump`] switches `K` to the new stack's at `t_e`.
 //!
+//! ## Priorities changed at run time
+//!
+//! A [`LiveSchedule`] takes the same events one at a time while a controller reads it
+//! ([`LiveSchedule::push`]), for priorities decided by an operator, a planner or a state machine.
+//! The semantics are those above: each pushed event starts its transition from the state at its
+//! time, whatever is under way. An event may not start before the latest time read or the latest
+//! event pushed (a typed error); events at one instant compose. Reading stays allocation-free and
+//! the segments that ended are dropped at each push, so memory stays bounded over any run. Fed a
+//! [`Schedule`]'s events in time order, it reads the same bits.
+//!
 //! ## Why `Rotate` is well-formed at every instant
 //!
 //! Call a phase vector *consistent with* a stack `S` when every pair with `|p| > 1/2` (the only
@@ -130,8 +140,10 @@ mod error;
 mod event;
 mod fixed;
 mod kappa;
+mod live;
 mod names;
 mod pairs;
+mod plan;
 mod profile;
 mod schedule;
 mod stack;
@@ -141,6 +153,7 @@ mod well_formed;
 pub use error::{EventKind, Origin, PriorityError};
 pub use event::{Change, Event};
 pub use fixed::FixedPriority;
+pub use live::LiveSchedule;
 pub use names::UnknownName;
 pub use profile::Profile;
 pub use schedule::{Schedule, ScheduleSpec};
@@ -176,12 +189,18 @@ pub enum TransitionMethod {
 /// The prioritization the controller reads: `K(t)` and `rho(t)` as pure functions of t, at every
 /// step or, where [`Prioritization::steady_span`] says they hold still, once per span.
 ///
-/// Tasks are the controller's *soft* tasks, indexed `0..n_tasks()`; `K` has a constant number of
-/// rows `n_rows()` and is written row-major (`n_rows x n_tasks`) as the constraint `K delta <= 0`.
-/// Implementations must not allocate in `k_at` / `rho_at`.
+/// Tasks are the controller's *soft* tasks, named by [`Prioritization::tasks`] and indexed
+/// `0..n_tasks()` in that order; `K` has a constant number of rows `n_rows()` and is written
+/// row-major (`n_rows x n_tasks`) as the constraint `K delta <= 0`. A controller binds each of
+/// its soft tasks to the column of the same name (never by position). Implementations must not
+/// allocate in `k_at` / `rho_at`.
 pub trait Prioritization {
+    /// The soft tasks by name, in column order.
+    fn tasks(&self) -> &TaskSet;
     /// Number of soft tasks (columns of `K`).
-    fn n_tasks(&self) -> usize;
+    fn n_tasks(&self) -> usize {
+        self.tasks().len()
+    }
     /// Number of rows of `K` (constant over time).
     fn n_rows(&self) -> usize;
     /// Writes `K(t)` row-major into `k` (length `n_rows * n_tasks`).

@@ -3,9 +3,8 @@
 use crate::error::{Origin, PriorityError};
 use crate::event::{Change, Event};
 use crate::kappa::Kappa;
-use crate::pairs::{all_pairs, path_rows, stack_phases};
+use crate::plan::Plan;
 use crate::stack::{Misfit, Stack, TaskSet};
-use crate::timeline::Timeline;
 use crate::{InsertionForm, Prioritization, Profile, TransitionMethod};
 use std::ops::Range;
 
@@ -32,15 +31,12 @@ pub struct ScheduleSpec {
 ///
 /// `K` has one row per pair of tasks `(i, j)`, `i < j` (see [`Schedule::pairs`]), on the turning
 /// path of the crate docs; the semantics of events (including overlapping ones) are stated there.
+/// [`crate::LiveSchedule`] takes the same events while a controller runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Schedule {
     tasks: TaskSet,
-    pairs: Vec<(usize, usize)>,
-    method: TransitionMethod,
     insertion_form: InsertionForm,
-    /// `K` row-major, dense (zeros stored: one fused multiply-add per entry at evaluation).
-    k_line: Timeline,
-    rho_line: Timeline,
+    plan: Plan,
     breakpoints: Vec<f64>,
 }
 
@@ -66,83 +62,15 @@ impl Schedule {
         let kappa = Kappa::new(spec.kappa)?;
         let initial = spec.tasks.stack_at(&spec.initial, Origin::InitialStack)?;
         let transitions = compose_events(&spec.tasks, &initial, &spec.events)?;
-        let pairs = all_pairs(spec.tasks.len());
-
-        let presence = |s: &Stack| -> Vec<f64> {
-            (0..s.n_tasks())
-                .map(|t| f64::from(u8::from(s.contains(t))))
-                .collect()
-        };
-        let phases0 = stack_phases(&initial, &pairs);
-        let mut rho_line = Timeline::constant(&presence(&initial));
-        let n = spec.tasks.len();
-        let k_of = |phases: &[f64]| dense(&pairs, n, &path_rows(phases, kappa));
-        let mut k_line = Timeline::constant(&k_of(&phases0));
-        let mut phase_line = Timeline::constant(&phases0);
-
-        for (g, tr) in transitions.iter().enumerate() {
-            let next = transitions.get(g + 1).map_or(f64::INFINITY, |n| n.time);
-            let emit =
-                |line: &mut Timeline, start: f64, duration: f64, from: &[f64], to: &[f64]| {
-                    if start < next {
-                        line.push_ramp(start, duration, tr.profile, from, to);
-                    }
-                };
-            let (t, tau) = (tr.time, tr.tau);
-
-            let rho_to = presence(&tr.target);
-            let rho_from = rho_line.value(t);
-            emit(&mut rho_line, t, tau, &rho_from, &rho_to);
-            emit(&mut rho_line, t + tau, 0.0, &rho_to, &rho_to);
-
-            let phases_to = stack_phases(&tr.target, &pairs);
-            let k_to = k_of(&phases_to);
-            match spec.method {
-                TransitionMethod::Jump => emit(&mut k_line, t, 0.0, &k_to, &k_to),
-                TransitionMethod::Linear => {
-                    let k_from = k_line.value(t);
-                    emit(&mut k_line, t, tau, &k_from, &k_to);
-                    emit(&mut k_line, t + tau, 0.0, &k_to, &k_to);
-                }
-                TransitionMethod::Rotate => {
-                    let from = phase_line.value(t);
-                    let mid = released(&from, &phases_to);
-                    let stages = [from != mid, mid != phases_to];
-                    let stage_tau = if stages[0] && stages[1] {
-                        0.5 * tau
-                    } else {
-                        tau
-                    };
-                    let mut start = t;
-                    for (on, a, b) in [(stages[0], &from, &mid), (stages[1], &mid, &phases_to)] {
-                        if on {
-                            emit(&mut phase_line, start, stage_tau, a, b);
-                            emit(&mut k_line, start, stage_tau, &k_of(a), &k_of(b));
-                            start += stage_tau;
-                        }
-                    }
-                    emit(&mut phase_line, start, 0.0, &phases_to, &phases_to);
-                    emit(&mut k_line, start, 0.0, &k_to, &k_to);
-                }
-            }
+        let mut plan = Plan::new(&initial, kappa, spec.method);
+        for tr in &transitions {
+            plan.transition(tr.time, tr.tau, tr.profile, &tr.target);
         }
-
-        let mut breakpoints: Vec<f64> = k_line
-            .breakpoints()
-            .iter()
-            .chain(rho_line.breakpoints())
-            .copied()
-            .collect();
-        breakpoints.sort_by(f64::total_cmp);
-        breakpoints.dedup();
         Ok(Self {
             tasks: spec.tasks.clone(),
-            pairs,
-            method: spec.method,
             insertion_form: spec.insertion_form,
-            k_line,
-            rho_line,
-            breakpoints,
+            breakpoints: plan.breakpoints(),
+            plan,
         })
     }
 
@@ -154,39 +82,33 @@ impl Schedule {
 
     /// The pair of tasks `(i, j)`, `i < j`, that row `r` of `K` relates, for every row.
     pub fn pairs(&self) -> &[(usize, usize)] {
-        &self.pairs
-    }
-
-    /// The task set (names of the columns).
-    pub fn tasks(&self) -> &TaskSet {
-        &self.tasks
+        self.plan.pairs()
     }
 
     /// The transition method every event uses.
     pub fn method(&self) -> TransitionMethod {
-        self.method
+        self.plan.method()
     }
 }
 
 impl Prioritization for Schedule {
-    fn n_tasks(&self) -> usize {
-        self.tasks.len()
+    fn tasks(&self) -> &TaskSet {
+        &self.tasks
     }
 
     fn n_rows(&self) -> usize {
-        self.pairs.len()
+        self.plan.pairs().len()
     }
 
     /// # Panics
     /// When `k.len() != n_rows * n_tasks` (a caller's sizing bug, not user input).
     fn k_at(&self, t: f64, k: &mut [f64]) {
-        let n = self.tasks.len();
         assert_eq!(
             k.len(),
-            self.pairs.len() * n,
+            self.n_rows() * self.tasks.len(),
             "k_at: K buffer must be n_rows x n_tasks"
         );
-        self.k_line.eval(t, k);
+        self.plan.k_at(t, k);
     }
 
     /// # Panics
@@ -197,11 +119,7 @@ impl Prioritization for Schedule {
             self.tasks.len(),
             "rho_at: rho buffer must have n_tasks entries"
         );
-        self.rho_line.eval(t, rho);
-        for r in rho.iter_mut() {
-            // A ramp between values in [0, 1] can leave the interval by one rounding error.
-            *r = r.clamp(0.0, 1.0);
-        }
+        self.plan.rho_at(t, rho);
     }
 
     fn insertion_form(&self) -> InsertionForm {
@@ -211,34 +129,8 @@ impl Prioritization for Schedule {
     /// The stretch around `t` where neither `K` nor `rho` is in a transition: the intersection
     /// of the constant segments of both at `t` (`None` during a transition).
     fn steady_span(&self, t: f64) -> Option<Range<f64>> {
-        let (k, rho) = (self.k_line.hold_span(t)?, self.rho_line.hold_span(t)?);
-        Some(k.start.max(rho.start)..k.end.min(rho.end))
+        self.plan.steady_span(t)
     }
-}
-
-/// `K` row-major from two entries per pair (`K[r][i]`, `K[r][j]` for pair `r = (i, j)`).
-fn dense(pairs: &[(usize, usize)], n: usize, pair_entries: &[f64]) -> Vec<f64> {
-    let mut k = vec![0.0; pairs.len() * n];
-    for (r, &(i, j)) in pairs.iter().enumerate() {
-        k[r * n + i] = pair_entries[2 * r];
-        k[r * n + j] = pair_entries[2 * r + 1];
-    }
-    k
-}
-
-/// The phases after the release stage: every pair whose relation must end or flip sign goes to 0,
-/// the others keep their phase.
-fn released(from: &[f64], to: &[f64]) -> Vec<f64> {
-    from.iter()
-        .zip(to)
-        .map(|(&p, &q)| {
-            if p != 0.0 && (q == 0.0 || (p > 0.0) != (q > 0.0)) {
-                0.0
-            } else {
-                p
-            }
-        })
-        .collect()
 }
 
 /// Validates the events, sorts them by time, composes those of one instant and returns the
@@ -347,6 +239,16 @@ fn apply(
         index,
         kind: event.change.kind(),
     };
+    apply_at(tasks, stack, at, event)
+}
+
+/// Applies `event`, named `at` in errors, to `stack` (left unchanged on error).
+pub(crate) fn apply_at(
+    tasks: &TaskSet,
+    stack: &mut Stack,
+    at: Origin,
+    event: &Event,
+) -> Result<(), PriorityError> {
     let id = |name: &str| tasks.resolve(name, at);
     let result = match &event.change {
         Change::Insert { task, slot } => stack.insert(id(task)?, *slot),

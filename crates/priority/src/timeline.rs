@@ -114,6 +114,37 @@ impl Timeline {
         }
     }
 
+    /// Drops every segment that starts at or after `t` (the first segment, from `-inf`, stays):
+    /// what a new transition starting at `t` supersedes. The value at `t` is then the last kept
+    /// segment's, evaluated at `t`.
+    pub(crate) fn truncate_from(&mut self, t: f64) {
+        let keep = self.starts.partition_point(|&s| s < t).max(1);
+        self.starts.truncate(keep);
+        self.ramps.truncate(keep);
+        self.base.truncate(keep * self.width);
+        self.slope.truncate(keep * self.width);
+    }
+
+    /// Drops every segment that ends at or before `t`: the segment in force at `t` becomes the
+    /// first and reaches back to `-inf`. Values at times `>= t` are unchanged, bit for bit (a
+    /// segment's ramp keeps its own start time); no allocation.
+    pub(crate) fn forget_before(&mut self, t: f64) {
+        let k = self.locate(t);
+        if k == 0 {
+            return;
+        }
+        self.starts.drain(..k);
+        self.ramps.drain(..k);
+        self.base.drain(..k * self.width);
+        self.slope.drain(..k * self.width);
+        self.starts[0] = f64::NEG_INFINITY;
+    }
+
+    /// Number of segments held (the first one included).
+    pub(crate) fn n_segments(&self) -> usize {
+        self.starts.len()
+    }
+
     /// The segment in force at `t` as `(sigma, base, slope)`; NaN `t` reads as `-inf`.
     #[inline]
     pub(crate) fn at(&self, t: f64) -> (f64, &[f64], &[f64]) {
@@ -212,6 +243,40 @@ mod tests {
         line.push_hold(5.0, &[9.0]);
         assert_eq!(v(&line, 6.0), 9.0);
         assert_eq!(line.breakpoints().len(), 3);
+    }
+
+    #[test]
+    fn truncation_and_forgetting_keep_the_values_they_promise() {
+        let mut line = Timeline::constant(&[0.0]);
+        line.push_ramp(1.0, 2.0, Profile::Smoothstep, &[0.0], &[4.0]);
+        line.push_hold(3.0, &[4.0]);
+        line.push_ramp(5.0, 1.0, Profile::Linear, &[4.0], &[1.0]);
+        line.push_hold(6.0, &[1.0]);
+        let before: Vec<u64> = (0..80)
+            .map(|i| line.value(f64::from(i) * 0.1)[0].to_bits())
+            .collect();
+        let mut forgot = line.clone();
+        forgot.forget_before(3.5);
+        assert_eq!(forgot.n_segments(), 3);
+        assert_eq!(forgot.breakpoints(), &[5.0, 6.0]);
+        for i in 35..80 {
+            let t = f64::from(i) * 0.1;
+            assert_eq!(forgot.value(t)[0].to_bits(), before[i as usize], "t = {t}");
+        }
+        // Before the kept segments: the oldest kept segment's value.
+        assert_eq!(forgot.value(0.0), vec![4.0]);
+        forgot.forget_before(f64::NAN);
+        assert_eq!(forgot.n_segments(), 3);
+
+        let mut cut = line.clone();
+        cut.truncate_from(5.0);
+        assert_eq!(cut.breakpoints(), &[1.0, 3.0]);
+        assert_eq!(cut.value(7.0), vec![4.0]);
+        cut.truncate_from(2.0);
+        assert_eq!(cut.breakpoints(), &[1.0]);
+        assert_eq!(cut.value(2.0), line.value(2.0));
+        cut.truncate_from(-1.0);
+        assert_eq!((cut.n_segments(), cut.value(9.0)), (1, vec![0.0]));
     }
 
     #[test]

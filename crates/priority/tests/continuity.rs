@@ -12,8 +12,8 @@ mod common;
 
 use common::qp::{SlackQp, TaskData};
 use priority::{
-    Event, FixedPriority, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot,
-    TaskSet, TransitionMethod,
+    Event, FixedPriority, InsertionForm, LiveSchedule, Prioritization, Profile, Schedule,
+    ScheduleSpec, Slot, TaskSet, TransitionMethod,
 };
 use proptest::prelude::*;
 use test_kit::SplitMix64;
@@ -125,6 +125,61 @@ proptest! {
     }
 }
 
+/// Swaps of the two conflicting tasks pushed into a [`LiveSchedule`] while the QP is solved at
+/// every step, at random times (mostly while the previous swap is still turning), with random
+/// `tau` and profiles: returns the peak `|du/dt|` and the bound `L_p max(sigma'_max / (tau / 2))`
+/// (margin as above). Each stage of a transition moves a phase by at most 1 in at least
+/// `tau / 2`, from wherever the previous one left it, so the bound holds whatever arrives when.
+fn live_swaps(data: &TaskData, method: TransitionMethod, seed: u64) -> (f64, f64) {
+    let mut rng = SplitMix64::new(seed);
+    let tasks = TaskSet::new(["first", "second"]).unwrap();
+    let mut live = LiveSchedule::new(
+        tasks,
+        &[["first"], ["second"]],
+        KAPPA,
+        method,
+        InsertionForm::Inert,
+    )
+    .unwrap();
+    let profiles = [Profile::Linear, Profile::Smoothstep, Profile::Quintic];
+    let mut qp = SlackQp::new(data, live.n_rows());
+    let mut prev = qp.solve_at(&live, 0.0);
+    let (mut peak, mut fastest) = (0.0_f64, 0.0_f64);
+    let mut next_event = rng.uniform(0.1, 0.5);
+    for i in 1..=4000 {
+        let t = f64::from(i) * DT;
+        if t >= next_event {
+            let tau = rng.uniform(0.2, 1.0);
+            let profile = profiles[(rng.next_u64() % 3) as usize];
+            live.push(Event::swap(next_event, tau, profile, "first", "second"))
+                .unwrap();
+            fastest = fastest.max(profile.max_slope() / (tau / 2.0));
+            next_event += rng.uniform(0.05, 0.6);
+        }
+        let u = qp.solve_at(&live, t);
+        peak = peak.max(dist(&u, &prev) / DT);
+        prev = u;
+    }
+    let bound = 1.25 * phase_lipschitz(data) * fastest + 1e-6 / DT;
+    (peak, bound)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_0019), ..ProptestConfig::default() })]
+
+    /// Priorities changed while the controller runs: under `Rotate` the command stays within the
+    /// Lipschitz bound of the precomputed case however the swaps overlap; the same swaps under
+    /// `Jump` break it (so the check can fail).
+    #[test]
+    fn live_swaps_keep_the_command_lipschitz_under_rotate(seed in any::<u64>(), n_u in 2_usize..=7) {
+        let data = conflicting_tasks(seed, n_u);
+        let (rotate, bound) = live_swaps(&data, TransitionMethod::Rotate, seed ^ 0x11);
+        prop_assert!(rotate <= bound, "rotate peak {rotate} > bound {bound}");
+        let (jump, bound) = live_swaps(&data, TransitionMethod::Jump, seed ^ 0x11);
+        prop_assert!(jump > bound, "jump peak {jump} not above bound {bound}");
+    }
+}
+
 /// With the inert form, a task before its insertion leaves `u` exactly as the run without it; with
 /// the paper's form it does not (its row still resists a decrease of `h` at `rho = 0`).
 #[test]
@@ -132,8 +187,13 @@ fn inert_insertion_has_no_effect_before_it_and_the_paper_form_has_one() {
     let two = conflicting_tasks(7, 4);
     // The third task asks to keep `a_2 . u >= 0` along the direction the other two push `u` to.
     let mut alone = SlackQp::new(&two, 1);
-    let fixed =
-        FixedPriority::from_matrix(vec![1.0, -1.0 / KAPPA], 1, 2, InsertionForm::Inert).unwrap();
+    let fixed = FixedPriority::from_matrix(
+        TaskSet::new(["first", "second"]).unwrap(),
+        vec![1.0, -1.0 / KAPPA],
+        1,
+        InsertionForm::Inert,
+    )
+    .unwrap();
     let u_two = alone.solve_at(&fixed, 0.0);
     let a2: Vec<f64> = u_two.iter().map(|v| -v).collect();
     let three = TaskData {

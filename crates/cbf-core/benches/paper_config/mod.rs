@@ -7,7 +7,7 @@ use cbf_core::{
     AffineOutput, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget, JointLimits,
     StateSelection, Tracking, VelocityResolved,
 };
-use priority::{FixedPriority, InsertionForm, Stack};
+use priority::{FixedPriority, InsertionForm, TaskSet};
 use qp_backends::ActiveSetSolver;
 
 const Q_MIN: [f64; 7] = [
@@ -35,19 +35,22 @@ pub fn state() -> [f64; 7] {
 /// task and the image task (soft, image above position, kappa = 10): a QP with 9 variables, 3 rows
 /// and 7 bounds.
 pub fn controller() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriority> {
-    // Soft tasks (columns of K): position 0, image 1; image > position.
-    let stack = Stack::from_indices(vec![vec![1], vec![0]], 2).unwrap();
+    // Soft tasks (columns of K): position, image; image > position.
+    let tasks = TaskSet::new(["position", "image"]).unwrap();
     builder()
         .slack_weight(10.0)
-        .build::<ActiveSetSolver, _>(priority(&stack), Default::default())
+        .build::<ActiveSetSolver, _>(
+            priority(tasks, &[&["image"], &["position"]]),
+            Default::default(),
+        )
         .unwrap()
 }
 
 /// The paper's configuration plus a soft posture task at the lowest level (image > position >
 /// posture): a QP with 10 variables, 5 rows and 7 bounds.
 pub fn controller_with_posture() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriority> {
-    // Soft tasks (columns of K): position 0, image 1, posture 2; image > position > posture.
-    let stack = Stack::from_indices(vec![vec![1], vec![0], vec![2]], 3).unwrap();
+    // Soft tasks (columns of K): position, image, posture; image > position > posture.
+    let tasks = TaskSet::new(["position", "image", "posture"]).unwrap();
     let posture = CbfTask::soft(
         StateSelection::new([0, 1, 2, 3, 4, 5, 6]),
         Tracking::new(0.1, FixedTarget::new(READY).unwrap()).unwrap(),
@@ -56,12 +59,15 @@ pub fn controller_with_posture() -> Controller<VelocityResolved, ActiveSetSolver
     builder()
         .task("posture", posture)
         .slack_weight(10.0)
-        .build::<ActiveSetSolver, _>(priority(&stack), Default::default())
+        .build::<ActiveSetSolver, _>(
+            priority(tasks, &[&["image"], &["position"], &["posture"]]),
+            Default::default(),
+        )
         .unwrap()
 }
 
-fn priority(stack: &Stack) -> FixedPriority {
-    FixedPriority::from_stack(stack, 10.0, InsertionForm::Inert).unwrap()
+fn priority(tasks: TaskSet, levels: &[&[&str]]) -> FixedPriority {
+    FixedPriority::new(tasks, levels, 10.0, InsertionForm::Inert).unwrap()
 }
 
 /// The joint limits, the position task and the image task.

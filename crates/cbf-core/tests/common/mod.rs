@@ -5,13 +5,15 @@ use cbf_core::{
     AffineOutput, BallSet, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget,
     StateSelection, Tracking, VelocityResolved,
 };
-use priority::{InsertionForm, Prioritization};
+use priority::{InsertionForm, Prioritization, TaskSet};
 use qp_backends::WarmStart;
 use std::ops::Range;
 
-/// A constant `K` and constant `rho`: the simplest `Prioritization`.
+/// A constant `K` and constant `rho`: the simplest `Prioritization`. Its tasks are named `t1`,
+/// `t2`, ... unless [`ConstPriority::named`] says otherwise.
 #[derive(Debug, Clone)]
 pub struct ConstPriority {
+    pub tasks: TaskSet,
     pub k: Vec<f64>,
     pub n_rows: usize,
     pub n_tasks: usize,
@@ -23,6 +25,7 @@ impl ConstPriority {
     /// No priority rows, every `rho = 1`.
     pub fn none(n_tasks: usize) -> Self {
         Self {
+            tasks: numbered(n_tasks),
             k: Vec::new(),
             n_rows: 0,
             n_tasks,
@@ -40,12 +43,20 @@ impl ConstPriority {
             k[r * n_tasks + pair[1]] = -1.0 / kappa;
         }
         Self {
+            tasks: numbered(n_tasks),
             k,
             n_rows,
             n_tasks,
             rho: vec![1.0; n_tasks],
             form: InsertionForm::Inert,
         }
+    }
+
+    /// The same, with its columns named `names`.
+    pub fn named(mut self, names: &[&str]) -> Self {
+        assert_eq!(names.len(), self.n_tasks);
+        self.tasks = TaskSet::new(names.iter().copied()).unwrap();
+        self
     }
 
     pub fn with_rho(mut self, rho: Vec<f64>, form: InsertionForm) -> Self {
@@ -62,6 +73,7 @@ impl ConstPriority {
         p.k_at(0.0, &mut k);
         p.rho_at(0.0, &mut rho);
         Self {
+            tasks: p.tasks().clone(),
             k,
             n_rows,
             n_tasks,
@@ -71,9 +83,14 @@ impl ConstPriority {
     }
 }
 
+/// Tasks `t1`, `t2`, ..., `tn`.
+pub fn numbered(n: usize) -> TaskSet {
+    TaskSet::new((1..=n).map(|i| format!("t{i}"))).unwrap()
+}
+
 impl Prioritization for ConstPriority {
-    fn n_tasks(&self) -> usize {
-        self.n_tasks
+    fn tasks(&self) -> &TaskSet {
+        &self.tasks
     }
     fn n_rows(&self) -> usize {
         self.n_rows
@@ -107,8 +124,8 @@ pub struct NanDuring {
 }
 
 impl Prioritization for NanDuring {
-    fn n_tasks(&self) -> usize {
-        self.inner.n_tasks()
+    fn tasks(&self) -> &TaskSet {
+        self.inner.tasks()
     }
     fn n_rows(&self) -> usize {
         self.inner.n_rows()
