@@ -2,6 +2,7 @@
 //! schedule `K(t), rho(t)` and the QP backend. What needs the robot (the length of `q0`, a camera
 //! that sees its point from the front at `q0`) is checked here, with errors naming the field.
 
+use crate::limits::CommandLimits;
 use crate::scenario::{
     EventAction, InsertionSpec, Problem, ProfileSpec, RobotSource, Scenario, ScenarioError,
     SwitchSpec, Target, TaskParams,
@@ -31,6 +32,8 @@ pub struct Built {
     pub insertion: &'static str,
     /// The robot is the built-in Panda.
     pub panda: bool,
+    /// What the summary checks the commands against (`limits_ok`).
+    pub limits: CommandLimits,
 }
 
 impl std::fmt::Debug for Built {
@@ -77,6 +80,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
             },
         ));
     }
+    let limits = command_limits(scenario, &chain)?;
     let backend_name = options
         .backend
         .as_deref()
@@ -202,6 +206,43 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
         switch: switch_word(switch),
         insertion: insertion_word(insertion),
         panda: scenario.robot == RobotSource::Panda,
+        limits,
+    })
+}
+
+/// The limits the summary checks the commands against: each list of `[robot.limits]` where the
+/// scenario gives it (one value per joint of the chain), else the robot's own: the velocity
+/// limits of the URDF's `<limit>` elements (no acceleration or jerk limits), or the built-in
+/// Panda's data sheet.
+fn command_limits(
+    scenario: &Scenario,
+    chain: &SerialChain,
+) -> Result<CommandLimits, ScenarioError> {
+    let own = match scenario.robot {
+        RobotSource::Panda => crate::franka::limits(),
+        RobotSource::Urdf { .. } => CommandLimits {
+            velocity: chain.velocity_limits().to_vec(),
+            acceleration: None,
+            jerk: None,
+        },
+    };
+    let n = chain.dof();
+    let pick = |key: &str, given: &Option<Vec<f64>>, own: Option<Vec<f64>>| match given {
+        Some(values) if values.len() != n => Err(scenario.error(
+            format!("robot.limits.{key}"),
+            Problem::Length {
+                expected: n,
+                got: values.len(),
+            },
+        )),
+        Some(values) => Ok(Some(values.clone())),
+        None => Ok(own),
+    };
+    let given = &scenario.limits;
+    Ok(CommandLimits {
+        velocity: pick("velocity", &given.velocity, Some(own.velocity))?.unwrap_or_default(),
+        acceleration: pick("acceleration", &given.acceleration, own.acceleration)?,
+        jerk: pick("jerk", &given.jerk, own.jerk)?,
     })
 }
 

@@ -68,6 +68,7 @@ pub mod bench;
 pub mod build;
 pub mod franka;
 pub mod kin_report;
+pub mod limits;
 pub mod output;
 pub mod plot;
 pub mod qp_file;

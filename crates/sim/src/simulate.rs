@@ -6,7 +6,7 @@
 //! buffers and the trace is reserved for every step up front.
 
 use crate::build::{build, Built};
-use crate::output::{OutputError, StagedDir};
+use crate::output::{OutputError, Staging};
 use crate::plot::{Figure, PlotError};
 use crate::scenario::{
     EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError, SwitchSpec, TaskParams,
@@ -281,6 +281,7 @@ impl<'s> Simulation<'s> {
             switch,
             insertion,
             panda,
+            limits,
             ..
         } = self.built;
         let facts = RunFacts {
@@ -291,6 +292,7 @@ impl<'s> Simulation<'s> {
             non_optimal_steps: self.non_optimal_steps,
             first_fallback: self.first_fallback,
             panda,
+            limits,
         };
         let summary = Summary::new(self.scenario, &self.trace, &facts);
         let h_units = self
@@ -355,20 +357,46 @@ pub enum WriteError {
 /// Size of fig3.png in pixels (and of fig3.svg in user units).
 pub const FIGURE_SIZE: (u32, u32) = (1400, 1900);
 
+/// The files a run writes into its output directory, and the only ones it ever replaces there
+/// (`fig3.png` and `fig3.svg` only with [`OutputOptions::plot`]). Every other file of the
+/// directory is left alone.
+pub const OUTPUT_FILES: [&str; 4] = ["trace.csv", "summary.json", "fig3.png", "fig3.svg"];
+
 /// Writes `trace.csv`, `summary.json` and (with `plot`) `fig3.png` and `fig3.svg` into `dir`,
-/// atomically: a staging directory next to `dir` replaces it once every file is complete.
+/// creating it and its parents if missing: [`stage_outputs`] and [`Staging::commit`]. No other
+/// file of `dir` is touched; on failure the previous outputs are left as they were.
 ///
 /// # Errors
-/// [`WriteError`] naming the file; `dir` is then left as it was.
+/// [`WriteError`] naming the file or directory.
 pub fn write_outputs(
     dir: &Path,
     scenario: &Scenario,
     output: &RunOutput,
     options: &OutputOptions,
 ) -> Result<PathBuf, WriteError> {
-    let staged = StagedDir::new(dir)?;
-    staged.write("trace.csv", |w| output.trace.write_csv(w))?;
-    staged.write("summary.json", |w| {
+    let mut staging = Staging::new();
+    staging.prepare_dir(dir)?;
+    stage_outputs(&mut staging, dir, scenario, output, options)?;
+    staging.commit()?;
+    Ok(dir.to_owned())
+}
+
+/// Writes the files of [`write_outputs`] into `staging`, as temporary files next to their final
+/// names in `dir` (which [`Staging::prepare_dir`] must have made ready); [`Staging::commit`] puts
+/// them in place, together with anything else staged (the CLI's `--dump-qps` file).
+///
+/// # Errors
+/// [`WriteError`] naming the file.
+pub fn stage_outputs(
+    staging: &mut Staging,
+    dir: &Path,
+    scenario: &Scenario,
+    output: &RunOutput,
+    options: &OutputOptions,
+) -> Result<(), WriteError> {
+    let [trace, summary, png, svg] = OUTPUT_FILES.map(|name| dir.join(name));
+    staging.write(&trace, |w| output.trace.write_csv(w))?;
+    staging.write(&summary, |w| {
         serde_json::to_writer_pretty(&mut *w, &output.summary)?;
         io::Write::write_all(w, b"\n")
     })?;
@@ -393,8 +421,14 @@ pub fn write_outputs(
         );
         let figure =
             Figure::from_trace(&title, &output.trace, &output.h_units, &output.soft, events);
-        figure.write_png(&staged.file("fig3.png"), FIGURE_SIZE)?;
-        figure.write_svg(&staged.file("fig3.svg"), FIGURE_SIZE)?;
+        for (target, svg) in [(&png, false), (&svg, true)] {
+            let temp = staging.create_path(target)?;
+            if svg {
+                figure.write_svg(&temp, FIGURE_SIZE)?;
+            } else {
+                figure.write_png(&temp, FIGURE_SIZE)?;
+            }
+        }
     }
-    Ok(staged.commit()?)
+    Ok(())
 }

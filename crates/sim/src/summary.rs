@@ -1,6 +1,6 @@
 //! `summary.json`: what a run did, in numbers a script can check (CLI.md).
 
-use crate::franka::{check_commands, Violation};
+use crate::limits::{check_commands, CommandLimits, Violation};
 use crate::scenario::{EventAction, Scenario};
 use crate::trace::Trace;
 use serde::Serialize;
@@ -80,11 +80,20 @@ pub struct Summary {
     pub max_abs_qddot: Vec<f64>,
     /// max |d2u/dt2| per joint, rad/s^3.
     pub max_abs_qdddot: Vec<f64>,
-    /// Velocity, acceleration and jerk within the Panda's limits at every step (`null` for a robot
-    /// that is not the built-in Panda).
+    /// Velocity, acceleration and jerk within the Panda's data-sheet limits at every step (`null`
+    /// for a robot that is not the built-in Panda).
     pub franka_limits_ok: Option<bool>,
-    /// The first broken limit, if any.
+    /// Every command within [`Summary::limits`] (any robot).
+    pub limits_ok: bool,
+    /// The first command that broke one of [`Summary::limits`] (the earliest step; within it the
+    /// lowest joint; within that velocity, acceleration, jerk), `null` if none did. For the
+    /// built-in Panda without `[robot.limits]` these are its data-sheet limits, so this is also
+    /// the first violation behind `franka_limits_ok`.
     pub first_limit_violation: Option<Violation>,
+    /// The limits checked: `velocity` always (the robot's URDF limits, the Panda's data sheet or
+    /// `[robot.limits]`), `acceleration` and `jerk` where the robot has them (`null` otherwise);
+    /// a `null` entry is a joint without that limit.
+    pub limits: CommandLimits,
 }
 
 /// The first control step whose QP was not solved.
@@ -111,8 +120,10 @@ pub struct RunFacts<'a> {
     pub non_optimal_steps: usize,
     /// The first of them.
     pub first_fallback: Option<Fallback>,
-    /// The robot is the built-in Panda (its limits apply).
+    /// The robot is the built-in Panda (its data-sheet limits give `franka_limits_ok`).
     pub panda: bool,
+    /// The limits `limits_ok` checks.
+    pub limits: CommandLimits,
 }
 
 impl Summary {
@@ -120,14 +131,25 @@ impl Summary {
     pub fn new(scenario: &Scenario, trace: &Trace, facts: &RunFacts<'_>) -> Self {
         let steps = trace.len();
         let n = trace.n_joints();
-        let check = check_commands(
-            n,
-            scenario.dt,
-            steps,
-            |k| trace.t(k),
-            |k| trace.u(k),
-            facts.panda,
-        );
+        let check_against = |limits: &CommandLimits| {
+            check_commands(
+                n,
+                scenario.dt,
+                steps,
+                |k| trace.t(k),
+                |k| trace.u(k),
+                Some(limits),
+            )
+        };
+        let check = check_against(&facts.limits);
+        let franka_limits_ok = facts.panda.then(|| {
+            let datasheet = crate::franka::limits();
+            if datasheet == facts.limits {
+                check.first_violation.is_none()
+            } else {
+                check_against(&datasheet).first_violation.is_none()
+            }
+        });
         let mut tasks = BTreeMap::new();
         for (m, name) in trace.task_names().iter().enumerate() {
             let mut s = TaskSummary {
@@ -187,8 +209,10 @@ impl Summary {
             max_abs_qdot: check.max_abs_qdot,
             max_abs_qddot: check.max_abs_qddot,
             max_abs_qdddot: check.max_abs_qdddot,
-            franka_limits_ok: facts.panda.then_some(check.first_violation.is_none()),
+            franka_limits_ok,
+            limits_ok: check.first_violation.is_none(),
             first_limit_violation: check.first_violation,
+            limits: facts.limits.clone(),
         }
     }
 }

@@ -54,6 +54,8 @@ pub struct Scenario {
     pub robot: RobotSource,
     /// Start configuration (rad / m).
     pub q0: Vec<f64>,
+    /// `[robot.limits]`: limits that replace the robot's own in the summary's check.
+    pub limits: RobotLimits,
     /// The tasks, in file order.
     pub tasks: Vec<TaskDef>,
     /// The schedule, in time order.
@@ -74,6 +76,18 @@ pub enum RobotSource {
         /// Tip link.
         tip: String,
     },
+}
+
+/// The checked `[robot.limits]` table: every value finite and `> 0` (the lengths, which need the
+/// robot, are checked when the run is built). `None`: not given.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RobotLimits {
+    /// Joint velocity limits, rad/s (m/s).
+    pub velocity: Option<Vec<f64>>,
+    /// Joint acceleration limits, rad/s^2 (m/s^2).
+    pub acceleration: Option<Vec<f64>>,
+    /// Joint jerk limits, rad/s^3 (m/s^3).
+    pub jerk: Option<Vec<f64>>,
 }
 
 /// A checked task.

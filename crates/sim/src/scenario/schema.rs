@@ -90,6 +90,24 @@ pub struct RobotSpec {
     pub tip: Option<String>,
     /// Start configuration, rad (or m for prismatic joints), one per joint of the chain.
     pub q0: Vec<f64>,
+    /// Limits the commands are checked against in `summary.json` (`limits_ok`), replacing the
+    /// robot's own: the URDF's velocity limits, the built-in Panda's data sheet.
+    pub limits: Option<LimitsSpec>,
+}
+
+/// `[robot.limits]`: per-joint limits of the commanded motion, each list one value `> 0` per
+/// joint of the chain (m/s, m/s^2, m/s^3 for a prismatic joint). Each is optional: without
+/// `velocity` the robot's own apply; without `acceleration` or `jerk` that quantity is checked
+/// only where the robot has limits for it (the built-in Panda).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// `|u_j|` limits, rad/s.
+    pub velocity: Option<Vec<f64>>,
+    /// `|du_j/dt|` limits, rad/s^2.
+    pub acceleration: Option<Vec<f64>>,
+    /// `|d2u_j/dt2|` limits, rad/s^3.
+    pub jerk: Option<Vec<f64>>,
 }
 
 /// Which kind of task a `[[tasks]]` entry is.

@@ -2,11 +2,12 @@
 //! that serde cannot express, each failure naming its field.
 
 use super::schema::{
-    EventKind, EventSpec, RobotSpec, ScenarioFile, TargetSpec, TaskKind, TaskSpec, TrajectorySpec,
+    EventKind, EventSpec, LimitsSpec, RobotSpec, ScenarioFile, TargetSpec, TaskKind, TaskSpec,
+    TrajectorySpec,
 };
 use super::{
-    locate, Event, EventAction, Problem, RobotSource, Scenario, ScenarioError, Target, TaskDef,
-    TaskParams, MAX_STEPS,
+    locate, Event, EventAction, Problem, RobotLimits, RobotSource, Scenario, ScenarioError, Target,
+    TaskDef, TaskParams, MAX_STEPS,
 };
 use std::path::PathBuf;
 
@@ -44,6 +45,8 @@ pub(super) fn parse(
     }
     let (robot, q0) =
         robot(&file.robot, &base_dir).map_err(|(f, p)| err(format!("robot.{f}"), p))?;
+    let limits = robot_limits(file.robot.limits.as_ref())
+        .map_err(|(f, p)| err(format!("robot.limits.{f}"), p))?;
 
     let mut tasks: Vec<TaskDef> = Vec::with_capacity(file.tasks.len());
     for (i, spec) in file.tasks.iter().enumerate() {
@@ -77,6 +80,7 @@ pub(super) fn parse(
         insertion: file.insertion,
         robot,
         q0,
+        limits,
         tasks,
         events,
     })
@@ -157,6 +161,26 @@ fn robot(spec: &RobotSpec, base_dir: &std::path::Path) -> FieldResult<(RobotSour
         _ => return Err(("builtin".into(), Problem::RobotSource)),
     };
     Ok((source, spec.q0.clone()))
+}
+
+/// `[robot.limits]`: every given value finite and `> 0`.
+fn robot_limits(spec: Option<&LimitsSpec>) -> FieldResult<RobotLimits> {
+    let Some(spec) = spec else {
+        return Ok(RobotLimits::default());
+    };
+    let check = |field: &str, values: &Option<Vec<f64>>| -> FieldResult<Option<Vec<f64>>> {
+        if let Some(values) = values {
+            for (k, &value) in values.iter().enumerate() {
+                positive(value).map_err(|p| (format!("{field}[{k}]"), p))?;
+            }
+        }
+        Ok(values.clone())
+    };
+    Ok(RobotLimits {
+        velocity: check("velocity", &spec.velocity)?,
+        acceleration: check("acceleration", &spec.acceleration)?,
+        jerk: check("jerk", &spec.jerk)?,
+    })
 }
 
 fn valid_name(name: &str) -> bool {

@@ -11,8 +11,8 @@ pub struct BenchArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
-    /// Time only this backend (default: every compiled-in backend).
-    #[arg(long)]
+    /// Time only this backend (default: every compiled-in backend, the ones listed).
+    #[arg(long, value_name = "NAME", value_parser = crate::run::backend_names())]
     backend: Option<String>,
 }
 

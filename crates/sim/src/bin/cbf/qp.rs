@@ -19,8 +19,8 @@ pub struct SolveArgs {
     /// The problem: {"P": [[..]], "q": [..], "G", "h", "A", "b", "lb", "ub"} (all but P and q optional;
     /// null bound entries mean unbounded).
     file: PathBuf,
-    /// QP backend (active-set, clarabel).
-    #[arg(long, default_value = Backend::DEFAULT.name())]
+    /// QP backend (only the compiled-in ones are listed).
+    #[arg(long, value_name = "NAME", default_value = Backend::DEFAULT.name(), value_parser = crate::run::backend_names())]
     backend: String,
 }
 

@@ -1,25 +1,36 @@
 //! `cbf run [SCENARIO.toml] [--out DIR] [--backend NAME] [--switch jump|linear|rotate] [--dump-qps FILE]`.
 
 use crate::fail::Failure;
+use clap::builder::PossibleValuesParser;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use qp_backends::QpRef;
+use sim::output::Staging;
 use sim::scenario::{embedded, InsertionSpec, Scenario, SwitchSpec, DEFAULT_SCENARIO, EMBEDDED};
-use sim::simulate::{run_scenario, write_outputs, Observer, OutputOptions, RunError, RunOptions};
+use sim::simulate::{
+    stage_outputs, Observer, OutputOptions, RunError, RunOptions, Simulation, OUTPUT_FILES,
+};
+use sim::summary::Summary;
 use std::fs;
 use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// Scenario file (TOML). Without it, the embedded default `paper-fig3` (the paper's
     /// Section IV experiment) runs.
     scenario: Option<PathBuf>,
-    /// Output directory (replaced whole once every file is written).
-    #[arg(long, default_value = "out")]
+    /// Output directory, created (with its parents) if missing. The run writes trace.csv,
+    /// summary.json, fig3.png and fig3.svg there and touches no other file: each is written to a
+    /// hidden temporary file next to it, flushed to disk, and renamed over the old one only once
+    /// every output of the run is complete, so a run that fails or is killed leaves the previous
+    /// outputs whole. With --no-plot, fig3.png and fig3.svg of an earlier run stay as they were.
+    /// A DIR that is not a directory or cannot be written is refused before the run (exit 2).
+    #[arg(long, value_name = "DIR", default_value = "out", verbatim_doc_comment)]
     out: PathBuf,
-    /// QP backend (active-set, clarabel); overrides the scenario's.
-    #[arg(long)]
+    /// QP backend (only the compiled-in ones are listed); overrides the scenario's.
+    #[arg(long, value_name = "NAME", value_parser = backend_names())]
     backend: Option<String>,
     /// How every priority change moves K(t); overrides the scenario's.
     #[arg(long, value_enum)]
@@ -28,7 +39,8 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     insertion: Option<Insertion>,
     /// Write every QP of the run to FILE, one JSON object per line (the QP format plus "t",
-    /// "n_u" and the solution "x").
+    /// "n_u" and the solution "x"). Any path, inside DIR too (its directory is created if
+    /// missing); written like the outputs, to a temporary file renamed at the end.
     #[arg(long, value_name = "FILE")]
     dump_qps: Option<PathBuf>,
     /// Run the embedded scenario NAME (see --list).
@@ -90,14 +102,40 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         }),
         timing: !args.no_timing,
     };
-    let mut observer = CliObserver::new(scenario.steps, args.dump_qps.as_deref())?;
-    let result = run_scenario(&scenario, &options, &mut observer);
-    observer.finish_progress();
-    let output = result.map_err(|e| match e {
+    // Bad input first (the scenario against its robot), then the places to write, both before
+    // the run; only then is anything created on disk.
+    let mut simulation = Simulation::new(&scenario, &options).map_err(|e| match e {
         RunError::Scenario(e) => Failure::input(e),
         other => Failure::runtime(other),
     })?;
-    let written = write_outputs(
+    let mut staging = Staging::new();
+    staging
+        .prepare_dir(&args.out)
+        .map_err(|e| Failure::input(format!("--out: {e}")))?;
+    let dump = match &args.dump_qps {
+        None => None,
+        Some(target) => Some(stage_dump(&mut staging, target, &args.out)?),
+    };
+    let mut observer = CliObserver::new(scenario.steps, dump);
+    let wall = Instant::now();
+    let result = loop {
+        match simulation.step(&mut observer) {
+            Ok(true) => {}
+            Ok(false) => break Ok(()),
+            Err(e) => break Err(e),
+        }
+    };
+    let wall_time_s = if args.no_timing {
+        0.0
+    } else {
+        wall.elapsed().as_secs_f64()
+    };
+    observer.finish_progress();
+    result.map_err(Failure::runtime)?;
+    let output = simulation.finish(wall_time_s);
+    observer.finish_dump()?;
+    stage_outputs(
+        &mut staging,
         &args.out,
         &scenario,
         &output,
@@ -106,22 +144,9 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         },
     )
     .map_err(Failure::runtime)?;
-    observer.commit_dump()?;
+    staging.commit().map_err(Failure::runtime)?;
+
     let s = &output.summary;
-    let limits = match s.franka_limits_ok {
-        Some(true) => "within the Panda's limits".to_owned(),
-        Some(false) => s.first_limit_violation.map_or_else(String::new, |v| {
-            format!(
-                "Panda limit broken first at t = {:.3} s: joint {} {:?} {:.3} > {}",
-                v.t,
-                v.joint,
-                v.quantity,
-                v.value.abs(),
-                v.limit
-            )
-        }),
-        None => "no Panda limits checked".to_owned(),
-    };
     let solver = match &s.first_fallback {
         None => "every QP solved".to_owned(),
         Some(first) => format!(
@@ -137,13 +162,80 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             s.wall_time_s, s.step_time_us.p50, s.step_time_us.p99
         )
     };
+    let dumped = args
+        .dump_qps
+        .as_ref()
+        .map_or_else(String::new, |d| format!(" and {}", d.display()));
     println!(
-        "{}: {} steps ({timing}), {solver}, {limits}; wrote {}",
+        "{}: {} steps ({timing}), {solver}, {}; wrote {}{dumped}",
         s.scenario,
         s.steps,
-        written.display()
+        limits_line(s),
+        args.out.display()
     );
     Ok(())
+}
+
+/// The backend names compiled into this build, for `--backend`'s value list.
+pub fn backend_names() -> PossibleValuesParser {
+    PossibleValuesParser::new(qp_backends::available_backends().iter().copied())
+}
+
+/// What the run's summary says about the robot's limits, in words.
+fn limits_line(s: &Summary) -> String {
+    let whose = if s.franka_limits_ok.is_some() {
+        "the Panda's"
+    } else {
+        "the robot's"
+    };
+    let mut line = match &s.first_limit_violation {
+        None => {
+            let checked: Vec<&str> = s.limits.checked().map(|q| q.as_str()).collect();
+            format!("within {whose} limits ({})", checked.join(", "))
+        }
+        Some(v) => format!(
+            "{whose} {} limit broken first at t = {:.3} s: joint {} |{:.4}| > {}",
+            v.quantity.as_str(),
+            v.t,
+            v.joint,
+            v.value,
+            v.limit
+        ),
+    };
+    if let Some(franka) = s.franka_limits_ok.filter(|&ok| ok != s.limits_ok) {
+        let verdict = if franka { "within" } else { "beyond" };
+        line.push_str(&format!(" ([robot.limits]; {verdict} the data sheet's)"));
+    }
+    line
+}
+
+/// Stages the `--dump-qps` file: its directory made ready (created if missing), the file not one
+/// of the run's own outputs in `out` (prepared already), its temporary file created.
+fn stage_dump(
+    staging: &mut Staging,
+    target: &Path,
+    out: &Path,
+) -> Result<io::BufWriter<fs::File>, Failure> {
+    let bad = |e: &dyn std::fmt::Display| Failure::input(format!("--dump-qps: {e}"));
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    staging.prepare_dir(parent).map_err(|e| bad(&e))?;
+    if let (Some(name), Ok(dir), Ok(out)) = (
+        target.file_name(),
+        fs::canonicalize(parent),
+        fs::canonicalize(out),
+    ) {
+        if dir == out && OUTPUT_FILES.iter().any(|f| name == *f) {
+            return Err(bad(&format!(
+                "'{}' is one of the run's own outputs in --out",
+                target.display()
+            )));
+        }
+    }
+    let file = staging.create(target).map_err(|e| bad(&e))?;
+    Ok(io::BufWriter::new(file))
 }
 
 fn load(args: &RunArgs) -> Result<Scenario, Failure> {
@@ -164,14 +256,15 @@ fn load(args: &RunArgs) -> Result<Scenario, Failure> {
     }
 }
 
-/// Progress bar on a terminal, and the `--dump-qps` file (written next to its target, renamed at the end).
+/// Progress bar on a terminal, and the `--dump-qps` file (a temporary file of the run's
+/// [`Staging`], renamed with the outputs at the end).
 struct CliObserver {
     bar: Option<ProgressBar>,
-    dump: Option<(io::BufWriter<fs::File>, PathBuf, PathBuf)>,
+    dump: Option<io::BufWriter<fs::File>>,
 }
 
 impl CliObserver {
-    fn new(steps: usize, dump: Option<&Path>) -> Result<Self, Failure> {
+    fn new(steps: usize, dump: Option<io::BufWriter<fs::File>>) -> Self {
         let bar = (io::stderr().is_terminal() && steps >= 20_000).then(|| {
             let bar = ProgressBar::new(steps as u64);
             if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} steps ({eta})") {
@@ -179,17 +272,7 @@ impl CliObserver {
             }
             bar
         });
-        let dump = match dump {
-            None => None,
-            Some(target) => {
-                let partial = PathBuf::from(format!("{}.partial", target.display()));
-                let file = fs::File::create(&partial).map_err(|e| {
-                    Failure::runtime(format!("{}: cannot create: {e}", partial.display()))
-                })?;
-                Some((io::BufWriter::new(file), partial, target.to_owned()))
-            }
-        };
-        Ok(Self { bar, dump })
+        Self { bar, dump }
     }
 
     fn finish_progress(&mut self) {
@@ -198,21 +281,13 @@ impl CliObserver {
         }
     }
 
-    fn commit_dump(&mut self) -> Result<(), Failure> {
-        if let Some((mut w, partial, target)) = self.dump.take() {
-            let fail = |e: io::Error| Failure::runtime(format!("{}: {e}", target.display()));
-            w.flush().map_err(fail)?;
-            fs::rename(&partial, &target).map_err(fail)?;
+    /// Flushes the dump into its temporary file.
+    fn finish_dump(&mut self) -> Result<(), Failure> {
+        if let Some(mut w) = self.dump.take() {
+            w.flush()
+                .map_err(|e| Failure::runtime(format!("--dump-qps: {e}")))?;
         }
         Ok(())
-    }
-}
-
-impl Drop for CliObserver {
-    fn drop(&mut self) {
-        if let Some((_, partial, _)) = self.dump.take() {
-            let _ = fs::remove_file(partial);
-        }
     }
 }
 
@@ -222,7 +297,7 @@ impl Observer for CliObserver {
     }
 
     fn qp(&mut self, t: f64, n_u: usize, qp: &QpRef<'_>, x: &[f64]) -> io::Result<()> {
-        if let Some((w, _, _)) = self.dump.as_mut() {
+        if let Some(w) = self.dump.as_mut() {
             let mut value = sim::qp_file::to_json_value(qp);
             value["t"] = t.into();
             value["n_u"] = n_u.into();
