@@ -132,9 +132,10 @@ pub fn check_commands<'a>(
                     (Quantity::Acceleration, a, limit(l.acceleration.as_ref(), j)),
                     (Quantity::Jerk, jerk, limit(l.jerk.as_ref(), j)),
                 ];
-                // `!(|x| <= limit)` also flags a NaN command.
-                if let Some(&(quantity, value, limit)) =
-                    tests.iter().find(|(_, x, lim)| !(x.abs() <= *lim))
+                // A NaN command is never within a limit.
+                if let Some(&(quantity, value, limit)) = tests
+                    .iter()
+                    .find(|(_, x, lim)| x.is_nan() || x.abs() > *lim)
                 {
                     check.first_violation = Some(Violation {
                         quantity,

@@ -163,3 +163,48 @@ fn unknown_embedded_name_is_bad_input() {
     assert_eq!(result.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&result.stderr).contains("--scenario-name"));
 }
+
+/// `[robot.limits]` after the Panda's `q0`.
+fn with_limits(table: &str) -> String {
+    let q0 = DEFAULT
+        .lines()
+        .find(|l| l.starts_with("q0 = "))
+        .expect("a q0 line");
+    replaced(q0, &format!("{q0}\n\n[robot.limits]\n{table}"))
+}
+
+#[test]
+fn robot_limits_must_be_positive_and_finite() {
+    assert_rejected(
+        "limits-negative",
+        &with_limits("acceleration = [15.0, 7.5, -10.0, 12.5, 15.0, 20.0, 20.0]"),
+        "robot.limits.acceleration[2]",
+        "must be a finite number > 0, got -10",
+    );
+    assert_rejected(
+        "limits-nan",
+        &with_limits("velocity = [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, nan]"),
+        "robot.limits.velocity[6]",
+        "must be a finite number > 0, got NaN",
+    );
+}
+
+#[test]
+fn robot_limits_need_one_value_per_joint() {
+    assert_rejected(
+        "limits-length",
+        &with_limits("jerk = [1000.0, 1000.0, 1000.0]"),
+        "robot.limits.jerk",
+        "expected 7 values, got 3",
+    );
+}
+
+#[test]
+fn robot_limits_unknown_key() {
+    assert_rejected(
+        "limits-key",
+        &with_limits("velocty = [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]"),
+        "robot.limits.velocty",
+        "unknown field `velocty`",
+    );
+}

@@ -1,6 +1,9 @@
 //! `cbf run` end to end on the embedded `conflict` scenario: the files of CLI.md with their
 //! fields, `--dump-qps` (each dumped QP solved again by `cbf qp solve` gives the same `x`),
-//! byte-identical traces with `--no-timing`, `--list` and `--help`.
+//! byte-identical traces with `--no-timing`, `--list` and `--help`; outputs that leave every
+//! other file alone (a user's file in `--out`, `--out .`, the dump inside `--out`), that stay
+//! whole when a run fails, is killed or cannot write, and refusals of unusable paths; the limit
+//! check of a URDF robot against a computation from `trace.csv`.
 
 use serde_json::Value;
 use std::fs;
@@ -38,15 +41,69 @@ fn run_conflict(out: &Path, extra: &[&str]) {
     );
 }
 
+/// The file names in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .expect("read dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Every file of `dir` with its bytes.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    listing(dir)
+        .into_iter()
+        .map(|name| {
+            let bytes = fs::read(dir.join(&name)).expect("read file");
+            (name, bytes)
+        })
+        .collect()
+}
+
+const CONFLICT: &str = include_str!("../scenarios/conflict.toml");
+
+/// The `conflict` scenario run for `duration` seconds (without its swap at 5 s if shorter), as a
+/// file in `dir`.
+fn short_conflict(dir: &Path, duration: &str) -> PathBuf {
+    let path = dir.join(format!("conflict-{duration}.toml"));
+    let mut text = CONFLICT.replacen("duration = 10.0", &format!("duration = {duration}"), 1);
+    assert_ne!(text, CONFLICT);
+    if duration.parse::<f64>().expect("a number") < 5.0 {
+        text.truncate(text.find("[[events]]\nt = 5.0").expect("the swap"));
+    }
+    fs::write(&path, text).expect("write scenario");
+    path
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+/// A results directory that already holds the user's `thesis.tex` gets the run's files and the
+/// QP dump (inside it) next to it; `thesis.tex` is untouched and no temporary file is left.
 #[test]
 fn run_writes_the_cli_files_and_a_replayable_qp_dump() {
     let dir = scratch("files");
-    let out = dir.join("out");
-    let dump = dir.join("qps.jsonl");
-    run_conflict(&out, &["--dump-qps", dump.to_str().expect("utf-8 path")]);
-    for file in ["trace.csv", "summary.json", "fig3.png", "fig3.svg"] {
-        assert!(out.join(file).is_file(), "{file} written");
-    }
+    let out = dir.join("results");
+    fs::create_dir(&out).expect("results dir");
+    let thesis = b"\\documentclass{article} % the user's, not cbf's\n";
+    fs::write(out.join("thesis.tex"), thesis).expect("user file");
+    let dump = out.join("qps.jsonl");
+    run_conflict(&out, &["--dump-qps", path_str(&dump)]);
+    assert_eq!(
+        listing(&out),
+        [
+            "fig3.png",
+            "fig3.svg",
+            "qps.jsonl",
+            "summary.json",
+            "thesis.tex",
+            "trace.csv"
+        ]
+    );
+    assert_eq!(fs::read(out.join("thesis.tex")).expect("thesis"), thesis);
     let png = fs::read(out.join("fig3.png")).expect("png");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 
@@ -67,9 +124,18 @@ fn run_writes_the_cli_files_and_a_replayable_qp_dump() {
         "max_abs_qddot",
         "max_abs_qdddot",
         "franka_limits_ok",
+        "limits_ok",
+        "first_limit_violation",
+        "limits",
     ] {
         assert!(summary.get(field).is_some(), "summary.json has {field}");
     }
+    // The Panda: its data-sheet limits, all three quantities, within them.
+    assert_eq!(summary["franka_limits_ok"], true);
+    assert_eq!(summary["limits_ok"], true);
+    assert_eq!(summary["first_limit_violation"], Value::Null);
+    assert_eq!(summary["limits"]["acceleration"][1], 7.5);
+    assert_eq!(summary["limits"]["jerk"][6], 10000.0);
     assert_eq!(summary["scenario"], "conflict");
     assert_eq!(summary["steps"], 10_001);
     for stat in ["p50", "p99", "max"] {
@@ -128,6 +194,237 @@ fn no_timing_traces_are_byte_identical() {
     fs::remove_dir_all(&dir).expect("cleanup");
 }
 
+/// `--out .` in a scratch working directory writes there and keeps the other files; the dump and
+/// the outputs go into directories that do not exist yet (created with their parents).
+#[test]
+fn out_dot_and_missing_directories() {
+    let dir = scratch("dot");
+    fs::write(dir.join("notes.txt"), "mine").expect("user file");
+    let scenario = short_conflict(&dir, "0.5");
+    let result = Command::new(env!("CARGO_BIN_EXE_cbf"))
+        .current_dir(&dir)
+        .args(["run", path_str(&scenario), "--out", ".", "--no-plot"])
+        .args(["--dump-qps", "a/b/qps.jsonl"])
+        .output()
+        .expect("run cbf");
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert_eq!(
+        listing(&dir),
+        [
+            "a",
+            "conflict-0.5.toml",
+            "notes.txt",
+            "summary.json",
+            "trace.csv"
+        ]
+    );
+    assert_eq!(
+        fs::read_to_string(dir.join("notes.txt")).expect("notes"),
+        "mine"
+    );
+    assert_eq!(listing(&dir.join("a/b")), ["qps.jsonl"]);
+    let dumped = fs::read_to_string(dir.join("a/b/qps.jsonl")).expect("dump");
+    assert_eq!(dumped.lines().count(), 501, "one QP per step");
+
+    let nested = dir.join("x/y/out");
+    run_conflict(&nested, &["--no-plot"]);
+    assert_eq!(listing(&nested), ["summary.json", "trace.csv"]);
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+/// Runs that fail leave the previous outputs byte for byte and no file of their own: one whose
+/// control step fails part-way (the observed point passes behind the camera: exit 1), one whose
+/// outputs cannot be put in place at the end (a directory named `fig3.svg`: exit 1), and one
+/// killed while it runs.
+#[test]
+fn failed_and_killed_runs_keep_the_previous_outputs() {
+    let dir = scratch("keep");
+    let out = dir.join("out");
+    let dump = out.join("qps.jsonl");
+    let short = short_conflict(&dir, "0.2");
+    let first = cbf(&[
+        "run",
+        path_str(&short),
+        "--out",
+        path_str(&out),
+        "--dump-qps",
+        path_str(&dump),
+    ]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let before = snapshot(&out);
+    assert_eq!(before.len(), 5, "trace, summary, two figures, the dump");
+    let unchanged = |what: &str| {
+        assert!(
+            snapshot(&out) == before,
+            "{what}: the previous outputs changed"
+        );
+    };
+
+    // The flange is driven 7 cm down, through a point 5 mm in front of the camera.
+    let paper = include_str!("../scenarios/paper-fig3.toml");
+    let mut behind = paper
+        .replacen("point = [0.2, 0.4, 0.0]", "point = [0.3069, 0.0, 0.52]", 1)
+        .replacen(
+            "target = [0.7, -0.2, 0.35]",
+            "target = [0.3069, 0.0, 0.45]",
+            1,
+        )
+        .replacen(
+            "t = 10.0\nkind = \"insert\"",
+            "t = 0.0\nkind = \"insert\"",
+            1,
+        )
+        .replacen("duration = 30.0", "duration = 2.0", 1);
+    behind.truncate(behind.find("[[events]]\nt = 20.0").expect("the swap"));
+    let behind_file = dir.join("behind.toml");
+    fs::write(&behind_file, behind).expect("write scenario");
+    let failed = cbf(&[
+        "run",
+        path_str(&behind_file),
+        "--out",
+        path_str(&out),
+        "--dump-qps",
+        path_str(&dump),
+    ]);
+    let stderr = String::from_utf8_lossy(&failed.stderr);
+    assert_eq!(failed.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("not in front of the camera"), "{stderr}");
+    unchanged("a failing step");
+
+    let blocker = out.join("fig3.svg");
+    fs::rename(&blocker, dir.join("fig3.svg.saved")).expect("move the figure away");
+    fs::create_dir(&blocker).expect("a directory in the way");
+    let blocked = cbf(&[
+        "run",
+        path_str(&short),
+        "--out",
+        path_str(&out),
+        "--dump-qps",
+        path_str(&dump),
+    ]);
+    let stderr = String::from_utf8_lossy(&blocked.stderr);
+    assert_eq!(blocked.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("fig3.svg") && stderr.contains("is a directory"),
+        "{stderr}"
+    );
+    fs::remove_dir(&blocker).expect("remove the blocker");
+    fs::rename(dir.join("fig3.svg.saved"), &blocker).expect("figure back");
+    unchanged("a directory in the way");
+
+    // 600 s at 1 kHz with the dump takes seconds; killed once it has started writing.
+    let long = short_conflict(&dir, "600.0");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cbf"))
+        .args([
+            "run",
+            path_str(&long),
+            "--out",
+            path_str(&out),
+            "--dump-qps",
+            path_str(&dump),
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("start cbf");
+    let started = std::time::Instant::now();
+    while listing(&out).len() == before.len() {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "the run never started its dump"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    child.kill().expect("kill cbf");
+    let status = child.wait().expect("wait");
+    assert!(!status.success(), "killed part-way, not finished");
+    // Its hidden temporary dump stays (a killed process cannot clean up); nothing else changed.
+    let left: Vec<String> = listing(&out)
+        .into_iter()
+        .filter(|n| !before.iter().any(|(b, _)| b == n))
+        .collect();
+    assert!(
+        left.len() == 1 && left[0].starts_with(".cbf-") && left[0].ends_with(".qps.jsonl"),
+        "{left:?}"
+    );
+    fs::remove_file(out.join(&left[0])).expect("remove the temporary");
+    unchanged("a killed run");
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+/// An `--out` that is a file, lies under a file or cannot be written, and a `--dump-qps` that is
+/// a directory or one of the outputs, are bad input: exit 2 and one line naming the flag and the
+/// path, before the run, with nothing created.
+#[test]
+fn unusable_output_paths_are_refused_before_the_run() {
+    let dir = scratch("refused");
+    let file = dir.join("afile");
+    fs::write(&file, "x").expect("a file");
+    let refused = |args: &[&str], needles: &[&str]| {
+        let mut all = vec!["run", "--scenario-name", "conflict", "--no-plot"];
+        all.extend_from_slice(args);
+        let result = cbf(&all);
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
+        for needle in needles {
+            assert!(
+                stderr.contains(needle),
+                "{args:?}: '{needle}' not in {stderr}"
+            );
+        }
+    };
+    let sub = file.join("sub");
+    refused(
+        &["--out", path_str(&file)],
+        &["--out", "afile", "not a directory"],
+    );
+    refused(&["--out", path_str(&sub)], &["--out", "afile/sub"]);
+    let out = dir.join("out");
+    refused(
+        &["--out", path_str(&out), "--dump-qps", path_str(&dir)],
+        &["--dump-qps", "is a directory"],
+    );
+    let inside = out.join("trace.csv");
+    refused(
+        &["--out", path_str(&out), "--dump-qps", path_str(&inside)],
+        &["--dump-qps", "trace.csv", "own outputs"],
+    );
+
+    let read_only = dir.join("read-only");
+    fs::create_dir(&read_only).expect("dir");
+    let mut permissions = fs::metadata(&read_only).expect("meta").permissions();
+    permissions.set_readonly(true);
+    fs::set_permissions(&read_only, permissions.clone()).expect("chmod");
+    if fs::write(read_only.join("probe"), "").is_ok() {
+        // Permissions are not enforced for this user (root): nothing to test.
+        eprintln!("skipped the read-only --out check: the directory is writable anyway");
+        fs::remove_file(read_only.join("probe")).expect("remove probe");
+    } else {
+        refused(
+            &["--out", path_str(&read_only)],
+            &["--out", "read-only", "ermission denied"],
+        );
+        let below = read_only.join("new");
+        refused(&["--out", path_str(&below)], &["--out", "read-only/new"]);
+    }
+    #[allow(clippy::permissions_set_readonly_false)]
+    // the test's own directory, made writable again
+    permissions.set_readonly(false);
+    fs::set_permissions(&read_only, permissions).expect("chmod back");
+    assert_eq!(listing(&dir), ["afile", "read-only"], "nothing created");
+    assert_eq!(fs::read_to_string(&file).expect("afile"), "x");
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
 #[test]
 fn list_and_help() {
     let list = cbf(&["run", "--list"]);
@@ -150,6 +447,19 @@ fn list_and_help() {
             "{sub:?}"
         );
     }
+    // `--backend` lists the compiled-in backends, and only those.
+    let help = String::from_utf8_lossy(&cbf(&["run", "--help"]).stdout).into_owned();
+    let compiled = qp_backends::available_backends().join(", ");
+    assert!(
+        help.contains(&format!("[possible values: {compiled}]")),
+        "{help}"
+    );
+    for backend in ["active-set", "clarabel"] {
+        let listed = help.contains(backend);
+        let built = qp_backends::available_backends().contains(&backend);
+        assert_eq!(listed, built, "{backend} in --help: {help}");
+    }
+    assert!(help.contains("touches no other file"), "{help}");
 }
 
 #[test]
@@ -178,4 +488,152 @@ fn bench_prints_one_json_object_with_the_three_timings() {
     }
     let bad = cbf(&["bench", "--backend", "nope"]);
     assert_eq!(bad.status.code(), Some(2));
+}
+
+/// The first `(t, joint, quantity, value, limit)` of `trace.csv`'s commands that breaks a limit,
+/// computed here from the file's text: `u_j` against `velocity[j]`, `(u_j(k) - u_j(k-1)) / dt`
+/// against `acceleration[j]`, `(u_j(k) - 2 u_j(k-1) + u_j(k-2)) / dt^2` against `jerk[j]`, the
+/// arm at rest before the first row.
+fn first_violation_in_csv(
+    csv: &str,
+    dt: f64,
+    velocity: &[f64],
+    acceleration: Option<&[f64]>,
+    jerk: Option<&[f64]>,
+) -> Option<(f64, usize, &'static str, f64, f64)> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let n = velocity.len();
+    let u_col: Vec<usize> = (0..n)
+        .map(|j| {
+            let name = format!("u{j}");
+            header.iter().position(|h| *h == name).expect("a u column")
+        })
+        .collect();
+    let (mut u1, mut u2) = (vec![0.0; n], vec![0.0; n]);
+    for line in lines {
+        let row: Vec<f64> = line
+            .split(',')
+            .map(|x| x.parse().expect("a number"))
+            .collect();
+        let t = row[0];
+        let u: Vec<f64> = u_col.iter().map(|&c| row[c]).collect();
+        for j in 0..n {
+            let candidates = [
+                ("velocity", u[j], Some(velocity)),
+                ("acceleration", (u[j] - u1[j]) / dt, acceleration),
+                ("jerk", (u[j] - 2.0 * u1[j] + u2[j]) / (dt * dt), jerk),
+            ];
+            for (quantity, value, limits) in candidates {
+                if let Some(limits) = limits {
+                    if value.abs() > limits[j] {
+                        return Some((t, j, quantity, value, limits[j]));
+                    }
+                }
+            }
+        }
+        u2 = std::mem::replace(&mut u1, u);
+    }
+    None
+}
+
+/// A URDF robot (the Panda's URDF with joint 1's velocity limit lowered to 0.1 rad/s) is checked
+/// against its own velocity limits only; with `[robot.limits]` against those velocities,
+/// accelerations and jerks. Both times `summary.json`'s first violation is the one found from
+/// `trace.csv` above, and `franka_limits_ok` is null (not the built-in Panda).
+#[test]
+fn a_urdf_robot_is_checked_against_its_own_limits() {
+    let dir = scratch("urdf-limits");
+    let fixture =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../robot-kin/tests/fixtures/panda.urdf");
+    let joint1 = r#"<limit lower="-1.7628" upper="1.7628" effort="87" velocity="2.175"/>"#;
+    let urdf_text = fs::read_to_string(fixture).expect("fixture");
+    assert!(urdf_text.contains(joint1));
+    let urdf = dir.join("slow-panda.urdf");
+    fs::write(
+        &urdf,
+        urdf_text.replacen(joint1, &joint1.replace("2.175", "0.1"), 1),
+    )
+    .expect("urdf");
+    let robot = "urdf = \"slow-panda.urdf\"\nbase = \"panda_link0\"\ntip = \"panda_link8\"";
+    let base = CONFLICT.replacen("builtin = \"panda\"", robot, 1).replacen(
+        "duration = 10.0",
+        "duration = 2.0",
+        1,
+    );
+    let base = &base[..base.find("[[events]]\nt = 5.0").expect("the swap")];
+    let q0 = base.lines().find(|l| l.starts_with("q0 = ")).expect("q0");
+    let own = [2.175, 0.1, 2.175, 2.175, 2.61, 2.61, 2.61];
+    let given = (
+        [3.0; 7],
+        [15.0, 7.5, 10.0, 1.0, 15.0, 20.0, 20.0],
+        [50.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0],
+    );
+    let table = format!(
+        "{q0}\n\n[robot.limits]\nvelocity = {:?}\nacceleration = {:?}\njerk = {:?}",
+        given.0, given.1, given.2
+    );
+    let cases = [
+        ("own", base.to_owned(), own.to_vec(), None, None),
+        (
+            "table",
+            base.replacen(q0, &table, 1),
+            given.0.to_vec(),
+            Some(given.1.to_vec()),
+            Some(given.2.to_vec()),
+        ),
+    ];
+    for (name, text, velocity, acceleration, jerk) in cases {
+        let file = dir.join(format!("{name}.toml"));
+        fs::write(&file, text).expect("scenario");
+        let out = dir.join(name);
+        let run = cbf(&[
+            "run",
+            path_str(&file),
+            "--out",
+            path_str(&out),
+            "--no-plot",
+            "--no-timing",
+        ]);
+        assert!(
+            run.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let summary: Value =
+            serde_json::from_str(&fs::read_to_string(out.join("summary.json")).expect("summary"))
+                .expect("json");
+        assert_eq!(summary["franka_limits_ok"], Value::Null, "{name}");
+        let listed: Vec<f64> =
+            serde_json::from_value(summary["limits"]["velocity"].clone()).expect("velocity");
+        assert_eq!(listed, velocity, "{name}");
+        assert_eq!(
+            summary["limits"]["acceleration"].is_null(),
+            acceleration.is_none(),
+            "{name}"
+        );
+        let csv = fs::read_to_string(out.join("trace.csv")).expect("trace");
+        let expected = first_violation_in_csv(
+            &csv,
+            0.001,
+            &velocity,
+            acceleration.as_deref(),
+            jerk.as_deref(),
+        )
+        .unwrap_or_else(|| panic!("{name}: the trace breaks a limit"));
+        let v = &summary["first_limit_violation"];
+        assert_eq!(summary["limits_ok"], false, "{name}");
+        assert_eq!(v["t"].as_f64(), Some(expected.0), "{name}: {v}");
+        assert_eq!(v["joint"].as_u64(), Some(expected.1 as u64), "{name}: {v}");
+        assert_eq!(v["quantity"], expected.2, "{name}: {v}");
+        let value = v["value"].as_f64().expect("value");
+        assert!(
+            (value - expected.3).abs() <= 1e-9 * expected.3.abs(),
+            "{name}: {value} vs {}",
+            expected.3
+        );
+        assert_eq!(v["limit"].as_f64(), Some(expected.4), "{name}: {v}");
+        eprintln!("{name}: first violation {v}");
+    }
+    fs::remove_dir_all(&dir).expect("cleanup");
 }

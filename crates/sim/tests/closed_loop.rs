@@ -106,6 +106,9 @@ fn default_scenario_has_the_papers_properties() {
 fn jump_breaks_the_pandas_limits() {
     let out = run(Some(SwitchSpec::Jump), None);
     assert_eq!(out.summary.franka_limits_ok, Some(false));
+    // The built-in Panda without `[robot.limits]`: the general check is the data sheet's.
+    assert!(!out.summary.limits_ok);
+    assert_eq!(out.summary.limits, sim::franka::limits());
     let v = out
         .summary
         .first_limit_violation

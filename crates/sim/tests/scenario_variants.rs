@@ -1,6 +1,7 @@
 //! Scenario features beyond the default: a URDF robot instead of the built-in Panda, and the
 //! Runge-Kutta integrator.
 
+use sim::limits::Quantity;
 use sim::scenario::{embedded, Scenario};
 use sim::simulate::{run_scenario, NoObserver, RunOptions, RunOutput};
 use std::path::{Path, PathBuf};
@@ -33,7 +34,8 @@ fn max_q_difference(a: &RunOutput, b: &RunOutput) -> f64 {
 
 /// The Panda loaded from robot-kin's URDF fixture (written from the data sheet) runs the same
 /// closed loop as the built-in one: configurations agree to 1e-9 rad over 10 s. Its summary
-/// reports no Panda limit check (`franka_limits_ok` is null for a URDF robot).
+/// reports no Panda limit check (`franka_limits_ok` is null for a URDF robot) but checks the
+/// URDF's velocity limits (`limits_ok`), and no acceleration or jerk (a URDF has none).
 #[test]
 fn urdf_panda_runs_like_the_builtin_one() {
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robot-kin/tests/fixtures/panda.urdf");
@@ -52,7 +54,67 @@ fn urdf_panda_runs_like_the_builtin_one() {
     let worst = max_q_difference(&builtin, &loaded);
     assert!(worst < 1e-9, "max |q_builtin - q_urdf| = {worst}");
     assert_eq!(builtin.summary.franka_limits_ok, Some(true));
+    assert!(builtin.summary.limits_ok);
+    assert_eq!(builtin.summary.limits, sim::franka::limits());
     assert_eq!(loaded.summary.franka_limits_ok, None);
+    assert!(loaded.summary.limits_ok);
+    let limits = &loaded.summary.limits;
+    assert_eq!(limits.velocity, robot_kin::panda::VELOCITY_LIMITS);
+    assert_eq!((&limits.acceleration, &limits.jerk), (&None, &None));
+}
+
+/// Any robot: robot-kin's `exotic.urdf` fixture (revolute, prismatic and continuous joints) with
+/// a posture task 0.25 m away on the prismatic joint and 3 rad on the continuous one. The URDF's
+/// velocity limits (2, 2, 0.5 m/s, none, 3) are checked: the first command already asks
+/// `alpha |e| / 2 = 1.25 m/s` of the prismatic joint (minimum-norm `u` for `h = -|e|^2` with the
+/// row `dh/dt >= -alpha h`, alpha = 10 /s), and the continuous joint, faster still, has no limit.
+/// In `summary.json` the missing limit is `null`.
+#[test]
+fn any_urdf_robot_is_checked_against_its_velocity_limits() {
+    let urdf =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../robot-kin/tests/fixtures/exotic.urdf");
+    let text = format!(
+        r#"dt = 0.001
+duration = 0.05
+l = 1000.0
+kappa = 10.0
+[robot]
+urdf = {:?}
+base = "world"
+tip = "tool"
+q0 = [0.0, 0.0, 0.0, 0.0, 0.0]
+[[tasks]]
+name = "posture"
+kind = "joint_posture"
+gain = 1.0
+alpha = 10.0
+target = [0.1, 0.1, 0.25, 3.0, 0.1]
+[[events]]
+t = 0.0
+kind = "insert"
+task = "posture"
+tau = 0.0
+"#,
+        urdf.display().to_string()
+    );
+    let out = run_text(&text, "exotic");
+    let s = &out.summary;
+    assert_eq!(s.franka_limits_ok, None);
+    assert_eq!(s.limits.velocity, [2.0, 2.0, 0.5, f64::INFINITY, 3.0]);
+    assert_eq!((&s.limits.acceleration, &s.limits.jerk), (&None, &None));
+    assert!(!s.limits_ok);
+    let v = s
+        .first_limit_violation
+        .expect("the prismatic joint is too fast");
+    assert_eq!((v.t, v.joint, v.quantity), (0.0, 2, Quantity::Velocity));
+    assert!((v.value - 1.25).abs() < 0.05, "u_2(0) = {}", v.value);
+    assert!(
+        s.max_abs_qdot[3] > s.max_abs_qdot[2],
+        "the continuous joint is faster, unlimited"
+    );
+    let json = serde_json::to_value(s).expect("json");
+    assert_eq!(json["limits"]["velocity"][3], serde_json::Value::Null);
+    assert_eq!(json["limits"]["velocity"][2], 0.5);
 }
 
 /// RK4 (the QP re-solved at the stages) and Euler integrate the same closed loop: both end near
