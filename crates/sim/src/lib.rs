@@ -6,7 +6,7 @@
 //!
 //! A [`scenario::Scenario`] names a robot (the built-in Franka Emika Panda or a URDF chain), a
 //! start configuration `q0`, tasks and a schedule. [`simulate::run_scenario`] builds the
-//! controller ([`build`]) and runs the velocity-resolved arm `x = q`, `u = q'` (MATH.md section 1)
+//! controller ([`build`]) and runs the velocity-resolved arm `x = q`, `u = q'`
 //! at the period `dt`: at `t_k = k dt` the controller solves the paper's QP (eq. 10, 12, 13)
 //!
 //! ```text
@@ -37,12 +37,26 @@
 //! * [`trace::Trace`] (`trace.csv`): per step `t`, `q`, `u`, `h` and `delta` per task, solver
 //!   iterations and wall times; reserved up front, so recording never allocates;
 //! * [`summary::Summary`] (`summary.json`): step-time percentiles, per-task extremes, the
-//!   schedule, and [`franka`]: the commanded velocity and its finite-difference acceleration and
-//!   jerk against the Panda's data-sheet limits, with the first joint and time that broke one;
+//!   schedule, and [`limits`]: the commanded velocity and its finite-difference acceleration and
+//!   jerk against the robot's limits (`limits_ok`, with the first joint and time that broke one):
+//!   the velocity limits of any robot's URDF, acceleration and jerk where the robot has limits
+//!   for them (the built-in Panda's data sheet, [`franka`], which also gives `franka_limits_ok`,
+//!   or a scenario's `[robot.limits]` table);
 //! * [`plot::Figure`] (`fig3.png`, `fig3.svg`): `h` (top), `u` (middle), `delta` (bottom), a
 //!   vertical line per event, drawn with an embedded font;
-//! * [`output::StagedDir`]: everything is written into a staging directory that replaces the
-//!   output directory only when complete.
+//! * [`output::Staging`]: the output directory is created if missing and never replaced or
+//!   emptied; only the files of [`simulate::OUTPUT_FILES`] (and the CLI's `--dump-qps` file) are
+//!   written, each to a temporary file next to it that is flushed to disk and renamed over the
+//!   old one once every output is complete. Anything else in the directory is left alone, and a
+//!   run that fails leaves the previous outputs as they were.
+//!
+//! # Features
+//!
+//! `active-set` and `clarabel` (both default) choose the QP backends compiled in; the first of
+//! them is the default backend (`qp_backends::Backend::DEFAULT`). Built with only one, the other
+//! backend's code (and its dependency, faer or Clarabel) is not built at all, and the `cbf`
+//! program lists and accepts only that one:
+//! `cargo run --release -p sim --no-default-features --features clarabel --bin cbf -- run`.
 //!
 //! # Determinism
 //!

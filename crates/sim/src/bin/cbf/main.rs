@@ -1,6 +1,9 @@
 //! `cbf`: the command-line program of cbf-stack (CLI.md). Exit status 0 on success, 2 on bad input
-//! (one line on stderr naming the file, the field and what is wrong), 1 when an output cannot be
-//! written or a run fails part-way; nothing is left half-written.
+//! (one line on stderr naming the file, the field and what is wrong; for `cbf run` also an
+//! `--out` or `--dump-qps` that is not a directory, lies under a file or cannot be written,
+//! found before the run starts), 1 when a run fails part-way or its outputs cannot be put in
+//! place at the end; nothing is left half-written, and no file but the program's own outputs is
+//! ever replaced or deleted.
 #![allow(clippy::print_stdout)] // a command-line program prints its results
 
 mod bench;
