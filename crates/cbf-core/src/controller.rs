@@ -5,7 +5,7 @@ use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use priority::{InsertionForm, Prioritization};
-use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart};
+use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor};
 
 use crate::class_k::ClassK;
 use crate::error::{
@@ -27,6 +27,7 @@ pub struct ControllerBuilder<S> {
     input_weights: Option<Vec<f64>>,
     check_time: f64,
     time_solves: bool,
+    warm_start: bool,
 }
 
 impl<S: ControlAffine> ControllerBuilder<S> {
@@ -40,6 +41,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             input_weights: None,
             check_time: 0.0,
             time_solves: false,
+            warm_start: true,
         }
     }
 
@@ -80,6 +82,16 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     /// measured here, a sixth of a warm solve; left off, `solve_time` is zero).
     pub fn time_solves(mut self, on: bool) -> Self {
         self.time_solves = on;
+        self
+    }
+
+    /// Whether each QP solve starts from the previous step's active set (default `true`). The
+    /// controller warm-starts when this is on and the backend says it can
+    /// ([`QpSolver::supports_warm_start`], read once by [`ControllerBuilder::build`]); after a
+    /// failed step the next solve starts cold. Off, or on a backend without warm starts (an
+    /// interior-point method), every solve starts cold.
+    pub fn warm_start(mut self, on: bool) -> Self {
+        self.warm_start = on;
         self
     }
 
@@ -191,6 +203,14 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             m_eq: 0,
         };
         let solver = Q::new(dims, settings)?;
+        let warm = match (
+            self.warm_start && solver.supports_warm_start(),
+            solver.continues_from_last_solve(),
+        ) {
+            (false, _) => WarmMode::Cold,
+            (true, false) => WarmMode::HandBack,
+            (true, true) => WarmMode::Continue,
+        };
 
         let mut p = vec![0.0; n_z * n_z];
         for (i, w) in input_weights
@@ -256,7 +276,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             solution: QpSolution::new(dims),
             u: vec![0.0; n_u],
             delta: vec![0.0; n_soft],
-            warm: None,
+            warm,
             warm_valid: false,
         })
     }
@@ -282,13 +302,17 @@ struct TaskLayout {
     soft: Option<usize>,
 }
 
-/// Warm-start hooks, present when the backend implements [`WarmStart`].
-struct WarmHooks<Q> {
-    from: fn(&mut Q, &QpSolution),
-    reset: fn(&mut Q),
-    /// [`WarmStart::continues_from_last_solve`]: the solution of a solved step need not be
-    /// handed back (it is the solver's own, unchanged: the controller never writes it).
-    continues: bool,
+/// How the controller warm-starts its backend, chosen once at build from the switch
+/// ([`ControllerBuilder::warm_start`]) and the backend's answers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum WarmMode {
+    /// Every solve starts cold ([`QpSolver::reset_warm_start`] before each).
+    Cold,
+    /// After a solved step, the solution is handed back ([`QpSolver::warm_start_from`]).
+    HandBack,
+    /// [`QpSolver::continues_from_last_solve`]: the solution of a solved step need not be handed
+    /// back (it is the solver's own, unchanged: the controller never writes it).
+    Continue,
 }
 
 /// The multi-task CBF controller (paper eq. 12 / 13, MATH.md sections 2 to 6).
@@ -367,20 +391,8 @@ pub struct Controller<S, Q, P> {
     solution: QpSolution,
     u: Vec<f64>,
     delta: Vec<f64>,
-    warm: Option<WarmHooks<Q>>,
+    warm: WarmMode,
     warm_valid: bool,
-}
-
-impl<S, Q: WarmStart, P> Controller<S, Q, P> {
-    /// Warm-starts every solve from the previous step's active set (after a failed step the next
-    /// solve starts cold). Available when the backend implements [`WarmStart`].
-    pub fn enable_warm_start(&mut self) {
-        self.warm = Some(WarmHooks {
-            from: |q, s| q.warm_start_from(s),
-            reset: |q| q.reset_warm_start(),
-            continues: self.solver.continues_from_last_solve(),
-        });
-    }
 }
 
 impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
@@ -654,12 +666,11 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             lb: has_bounds.then_some(&self.lb[..]),
             ub: has_bounds.then_some(&self.ub[..]),
         };
-        if let Some(hooks) = &self.warm {
-            if !self.warm_valid {
-                (hooks.reset)(&mut self.solver);
-            } else if !hooks.continues {
-                (hooks.from)(&mut self.solver, &self.solution);
-            }
+        match self.warm {
+            WarmMode::Cold => self.solver.reset_warm_start(),
+            _ if !self.warm_valid => self.solver.reset_warm_start(),
+            WarmMode::HandBack => self.solver.warm_start_from(&self.solution),
+            WarmMode::Continue => {}
         }
         self.solver.solve(&qp, &mut self.solution)
     }
@@ -757,6 +768,12 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             lb: has_bounds.then_some(&self.lb[..]),
             ub: has_bounds.then_some(&self.ub[..]),
         }
+    }
+
+    /// Whether the solves warm-start from the previous step's active set: the builder's switch
+    /// ([`ControllerBuilder::warm_start`]) on and a backend that supports it.
+    pub fn warm_starts(&self) -> bool {
+        self.warm != WarmMode::Cold
     }
 
     /// The backend's raw solution of the last solve (`x = (u, delta)`, multipliers, active set).

@@ -25,9 +25,9 @@ fn row_values_and_active_flags_agree_with_the_qp_and_the_working_set() {
         .task("limits", limits.unwrap())
         .task("ball", ball)
         .task("reach", track(&[0, 1], &[2.0, 2.0], 1.0, 1.0))
+        .warm_start(true)
         .build::<ActiveSetSolver, _>(prio, Default::default())
         .unwrap();
-    ctl.enable_warm_start();
     let mut x = [0.0, 0.0];
     let (mut ball_active, mut limit_active, mut free) = (0, 0, 0);
     for k in 0..3000 {

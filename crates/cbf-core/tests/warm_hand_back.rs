@@ -1,6 +1,8 @@
-//! A backend that continues from its own last solve (`WarmStart::continues_from_last_solve`) is
+//! A backend that continues from its own last solve (`QpSolver::continues_from_last_solve`) is
 //! not handed its solution back after a solved step; the steps must be bit for bit those of a
 //! controller that hands it back every time, and a fallback must still reset the warm start.
+//! With the builder's warm-start switch off, or on a backend that does not support warm starts
+//! (`QpSolver::supports_warm_start`), every solve starts cold and no solution is handed back.
 
 mod common;
 
@@ -8,11 +10,11 @@ use std::cell::Cell;
 use std::rc::Rc;
 
 use cbf_core::{Controller, StepOutcome, VelocityResolved};
-use common::{ball_and_three_targets, ConstPriority};
+use common::{ball_and_three_targets, ball_and_three_targets_warm, ConstPriority};
 use priority::{FixedPriority, InsertionForm, Stack};
 use qp_backends::{
     ActiveSetSettings, ActiveSetSolver, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver,
-    QpStatus, WarmStart,
+    QpStatus,
 };
 
 /// Counts of the warm-start calls a controller made.
@@ -27,6 +29,8 @@ struct Settings {
     inner: ActiveSetSettings,
     /// Whether to say the solver continues from its last solve (as the active-set one does).
     continues: bool,
+    /// Whether to say the solver supports warm starts (as the active-set one does).
+    supports: bool,
     calls: Rc<Calls>,
 }
 
@@ -36,6 +40,7 @@ struct Settings {
 struct Counting {
     inner: ActiveSetSolver,
     continues: bool,
+    supports: bool,
     calls: Rc<Calls>,
     solves: usize,
 }
@@ -47,6 +52,7 @@ impl QpSolver for Counting {
         Ok(Self {
             inner: ActiveSetSolver::new(dims, settings.inner)?,
             continues: settings.continues,
+            supports: settings.supports,
             calls: settings.calls,
             solves: 0,
         })
@@ -66,9 +72,9 @@ impl QpSolver for Counting {
         }
         self.inner.solve(qp, out)
     }
-}
-
-impl WarmStart for Counting {
+    fn supports_warm_start(&self) -> bool {
+        self.supports && self.inner.supports_warm_start()
+    }
     fn warm_start_from(&mut self, guess: &QpSolution) {
         self.calls.hand_backs.set(self.calls.hand_backs.get() + 1);
         self.inner.warm_start_from(guess);
@@ -88,18 +94,33 @@ fn controller(
     Controller<VelocityResolved, Counting, ConstPriority>,
     Rc<Calls>,
 ) {
+    controller_with(continues, true, true)
+}
+
+/// [`controller`] with the backend's answer to `supports_warm_start` and the builder's switch.
+fn controller_with(
+    continues: bool,
+    supports: bool,
+    switch: bool,
+) -> (
+    Controller<VelocityResolved, Counting, ConstPriority>,
+    Rc<Calls>,
+) {
     let stack = Stack::from_indices(vec![vec![0], vec![1], vec![2]], 3).unwrap();
     let fixed = FixedPriority::from_stack(&stack, 10.0, InsertionForm::Inert).unwrap();
     let calls = Rc::new(Calls::default());
     let settings = Settings {
         inner: ActiveSetSettings::default(),
         continues,
+        supports,
         calls: Rc::clone(&calls),
     };
-    (
-        ball_and_three_targets(ConstPriority::read_from(&fixed), settings),
-        calls,
-    )
+    let ctl = if switch {
+        ball_and_three_targets(ConstPriority::read_from(&fixed), settings)
+    } else {
+        ball_and_three_targets_warm(ConstPriority::read_from(&fixed), settings, false)
+    };
+    (ctl, calls)
 }
 
 #[test]
@@ -152,4 +173,42 @@ fn skipping_the_hand_back_steps_bit_for_bit_as_handing_it_back() {
         warm_iterations > 0,
         "the working set changes during the run"
     );
+}
+
+/// The 3,000 steps of the test above on `ctl` (the state driven by its own commands); returns
+/// how many solved steps needed no dual iteration.
+fn run(ctl: &mut Controller<VelocityResolved, Counting, ConstPriority>) -> usize {
+    let mut x = [0.1, -0.2];
+    let mut without_iterations = 0;
+    for k in 0..3000 {
+        let info = ctl.step(&x, k as f64 * 1e-3).unwrap();
+        without_iterations += usize::from(info.is_solved() && info.iterations == 0);
+        for (xi, ui) in x.iter_mut().zip(ctl.u()) {
+            *xi += 1e-3 * ui;
+        }
+    }
+    without_iterations
+}
+
+/// The switch off, or a backend that says it has no warm start: no solution is ever handed back,
+/// the warm start is reset before every solve, and every solve starts cold (none of the 3,000
+/// is solved without a dual iteration, where the warm-started controller solves 959 from its
+/// guess). On a backend that supports warm starts and continues from its last solve, the switch
+/// on resets only before the first solve and after the six fallbacks.
+#[test]
+fn without_warm_starts_every_solve_starts_cold() {
+    let (mut warm, warm_calls) = controller_with(true, true, true);
+    assert!(warm.warm_starts());
+    let from_guess = run(&mut warm);
+    assert!(from_guess > 900, "{from_guess} solves from the guess");
+    assert_eq!(warm_calls.hand_backs.get(), 0);
+    assert_eq!(warm_calls.resets.get(), 1 + 6);
+    for (continues, supports, switch) in [(true, true, false), (false, false, true)] {
+        let (mut cold, calls) = controller_with(continues, supports, switch);
+        assert!(!cold.warm_starts());
+        let what = format!("supports {supports}, switch {switch}");
+        assert_eq!(run(&mut cold), 0, "{what}");
+        assert_eq!(calls.hand_backs.get(), 0, "{what}");
+        assert_eq!(calls.resets.get(), 3000, "{what}");
+    }
 }

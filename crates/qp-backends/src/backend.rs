@@ -4,7 +4,7 @@
 use crate::active_set::{ActiveSetSettings, ActiveSetSolver};
 #[cfg(feature = "clarabel")]
 use crate::clarabel_backend::{ClarabelSettings, ClarabelSolver};
-use crate::problem::{QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, WarmStart};
+use crate::problem::{QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver};
 
 /// The backends compiled into this build, default first (`"active-set"`, `"clarabel"`).
 pub fn available_backends() -> &'static [&'static str] {
@@ -163,19 +163,24 @@ impl QpSolver for AnySolver {
             AnySolver::Clarabel(s) => s.solve(qp, out),
         }
     }
-}
 
-/// Warm starts reach the active-set backend; Clarabel (an interior-point method) has none, and
-/// for it both calls do nothing.
-impl WarmStart for AnySolver {
+    /// Per variant: `true` for the active-set backend, `false` for Clarabel (an interior-point
+    /// method has no use for a guessed active set).
+    fn supports_warm_start(&self) -> bool {
+        match self {
+            #[cfg(feature = "active-set")]
+            AnySolver::ActiveSet(s) => s.supports_warm_start(),
+            #[cfg(feature = "clarabel")]
+            AnySolver::Clarabel(s) => s.supports_warm_start(),
+        }
+    }
+
     fn warm_start_from(&mut self, guess: &QpSolution) {
         match self {
             #[cfg(feature = "active-set")]
             AnySolver::ActiveSet(s) => s.warm_start_from(guess),
             #[cfg(feature = "clarabel")]
-            AnySolver::Clarabel(_) => {
-                let _ = guess;
-            }
+            AnySolver::Clarabel(s) => s.warm_start_from(guess),
         }
     }
 
@@ -184,7 +189,7 @@ impl WarmStart for AnySolver {
             #[cfg(feature = "active-set")]
             AnySolver::ActiveSet(s) => s.reset_warm_start(),
             #[cfg(feature = "clarabel")]
-            AnySolver::Clarabel(_) => {}
+            AnySolver::Clarabel(s) => s.reset_warm_start(),
         }
     }
 
@@ -193,7 +198,7 @@ impl WarmStart for AnySolver {
             #[cfg(feature = "active-set")]
             AnySolver::ActiveSet(s) => s.continues_from_last_solve(),
             #[cfg(feature = "clarabel")]
-            AnySolver::Clarabel(_) => false,
+            AnySolver::Clarabel(s) => s.continues_from_last_solve(),
         }
     }
 }

@@ -172,6 +172,6 @@ pub use backend::{available_backends, AnySettings, AnySolver, Backend, DefaultSo
 #[cfg(feature = "clarabel")]
 pub use clarabel_backend::{ClarabelSettings, ClarabelSolver, LOOSE_RHS};
 pub use problem::{
-    BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart,
+    BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, RowMajor,
 };
 pub use validate::{check_problem, check_solution, check_symmetric};

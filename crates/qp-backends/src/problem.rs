@@ -323,6 +323,16 @@ impl QpSolution {
 }
 
 /// A QP backend. All allocation happens in [`QpSolver::new`]; `solve` reuses the buffers.
+///
+/// # Warm starts
+///
+/// The four provided methods are the warm-start capability. Their defaults describe a backend
+/// without one (an interior-point method starts every solve afresh): `supports_warm_start` is
+/// `false` and the two calls do nothing, so a caller may make them on any backend. A controller
+/// reads [`QpSolver::supports_warm_start`] and [`QpSolver::continues_from_last_solve`] once, when
+/// it is built, and then calls, before each solve, [`QpSolver::warm_start_from`] (hand back the
+/// last solution), [`QpSolver::reset_warm_start`] (start cold), or nothing; the calls are static
+/// (the caller is generic over the backend), so a backend without warm starts costs nothing.
 pub trait QpSolver: Sized {
     /// Backend-specific settings (tolerances, iteration cap, ...).
     type Settings: Default + Clone;
@@ -342,17 +352,27 @@ pub trait QpSolver: Sized {
     /// Infeasibility and iteration limits are *statuses* in `Ok(QpInfo)`; whatever the status,
     /// `out.x` holds finite numbers.
     fn solve(&mut self, qp: &QpRef<'_>, out: &mut QpSolution) -> Result<QpInfo, QpError>;
-}
 
-/// Optional capability: start the next solve from a given active set (and point).
-pub trait WarmStart: QpSolver {
-    /// Use the active set recorded in `guess` as the starting working set of the next solve.
-    fn warm_start_from(&mut self, guess: &QpSolution);
-    /// Forget any remembered working set: the next solve starts cold.
-    fn reset_warm_start(&mut self);
+    /// Whether a guess handed over by [`QpSolver::warm_start_from`] can change what the next
+    /// solve does: `true` for a backend that starts from a given active set. The answer must not
+    /// change over the solver's life (a controller reads it once). Default `false`.
+    fn supports_warm_start(&self) -> bool {
+        false
+    }
+
+    /// Use the active set recorded in `guess` (its `active_ineq` and `active_box`) as the
+    /// starting working set of the next solve. A guess sized for other dimensions is ignored.
+    /// Default: nothing.
+    fn warm_start_from(&mut self, guess: &QpSolution) {
+        let _ = guess;
+    }
+
+    /// Forget any remembered working set: the next solve starts cold. Default: nothing.
+    fn reset_warm_start(&mut self) {}
+
     /// Whether the next solve after one that returned [`QpStatus::Optimal`] starts from that
     /// solve's own active set without being handed its solution back through
-    /// [`WarmStart::warm_start_from`]: a control loop that would hand back exactly that solution
+    /// [`QpSolver::warm_start_from`]: a control loop that would hand back exactly that solution
     /// may then skip the call. The answer must not change over the solver's life (a controller
     /// reads it once). The default, `false`, is always correct.
     fn continues_from_last_solve(&self) -> bool {

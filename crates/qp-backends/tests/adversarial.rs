@@ -622,12 +622,12 @@ fn well_conditioned_warm_sequences_agree_with_clarabel() {
 /// Warm solves interleaved with rejected input and with arbitrary warm-start guesses: a solve that
 /// fails validation (a NaN in a row of `G` or `A` part-way through the rows, in `h`, a `P` that is
 /// not positive definite) may have updated some caches before it stopped, and a guess given by
-/// [`WarmStart::warm_start_from`] may claim any rows active (dependent ones, more than `n`, rows
+/// [`QpSolver::warm_start_from`] may claim any rows active (dependent ones, more than `n`, rows
 /// switched off). Every following good solve must still meet the contract and agree with a cold
 /// one ([`assert_matches_cold`]).
 #[test]
 fn rejected_input_and_arbitrary_guesses_leave_no_trace() {
-    use qp_backends::{BoundState, WarmStart};
+    use qp_backends::BoundState;
     for seed in 0..150 {
         let mut rng = SplitMix64::new(0xbad0_0000 + seed);
         let (base, x_determined) = random_problem(&mut rng, true);

@@ -8,7 +8,7 @@ mod common;
 use common::{assert_kkt, controller_problem, controller_problem_moved, same_x, Problem};
 use qp_backends::{
     ActiveSetSettings, ActiveSetSolver, AnySettings, AnySolver, Backend, BoundState, QpSolution,
-    QpSolver, QpStatus, WarmStart,
+    QpSolver, QpStatus,
 };
 use test_kit::SplitMix64;
 
@@ -279,4 +279,49 @@ fn continues_from_last_solve_says_whether_warm_start_is_on() {
     assert!(!any(active_set_cold).continues_from_last_solve());
     #[cfg(feature = "clarabel")]
     assert!(!any(AnySettings::for_backend(Backend::Clarabel)).continues_from_last_solve());
+}
+
+/// `supports_warm_start`: the active-set backend takes a guess whatever its own `warm_start`
+/// setting (a guess handed to a solver with the setting off turns a cold solve into one without
+/// dual iterations); `AnySolver` answers per backend, Clarabel `false`, and the warm-start calls
+/// on Clarabel change nothing (the same answer bit for bit as a solver never handed a guess).
+#[test]
+fn supports_warm_start_says_whether_a_guess_is_used() {
+    let dims = controller_problem(0.0).dims();
+    let mut sol = QpSolution::new(dims);
+    let mut off = ActiveSetSolver::new(dims, cold()).unwrap();
+    assert!(off.supports_warm_start());
+    off.solve(&moved(1).as_ref(), &mut sol).unwrap();
+    let guess = sol.clone();
+    off.solve(&controller_problem(0.0).as_ref(), &mut sol)
+        .unwrap();
+    off.warm_start_from(&guess);
+    let handed = off.solve(&moved(1).as_ref(), &mut sol).unwrap();
+    assert_eq!((handed.status, handed.iterations), (QpStatus::Optimal, 0));
+    let cold_again = off.solve(&moved(1).as_ref(), &mut sol).unwrap();
+    assert!(
+        cold_again.iterations > 0,
+        "the setting off: no memory of its own"
+    );
+
+    let any = |backend| AnySolver::new(dims, AnySettings::for_backend(backend)).unwrap();
+    assert!(any(Backend::ActiveSet).supports_warm_start());
+    #[cfg(feature = "clarabel")]
+    {
+        let mut clarabel = any(Backend::Clarabel);
+        assert!(!clarabel.supports_warm_start());
+        let mut plain = any(Backend::Clarabel);
+        let mut plain_sol = QpSolution::new(dims);
+        for k in 0..3 {
+            let prob = moved(k);
+            clarabel.warm_start_from(&guess);
+            if k == 1 {
+                clarabel.reset_warm_start();
+            }
+            let a = clarabel.solve(&prob.as_ref(), &mut sol).unwrap();
+            let b = plain.solve(&prob.as_ref(), &mut plain_sol).unwrap();
+            assert_eq!(a, b, "step {k}");
+            assert_eq!(sol, plain_sol, "step {k}");
+        }
+    }
 }

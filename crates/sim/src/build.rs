@@ -189,13 +189,11 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
     }
     let schedule = schedule(scenario, switch, insertion)?;
     let settings = AnySettings::for_backend(backend);
-    let mut controller = builder
+    // Warm starts on (the builder's default): the controller uses them when the backend can
+    // (the active-set method); an interior-point method starts afresh anyway.
+    let controller = builder
         .build::<AnySolver, _>(schedule, settings)
         .map_err(|e| scenario.error("tasks", Problem::Controller(e)))?;
-    if backend.name() == "active-set" {
-        // Warm starts help an active-set method; an interior-point method starts afresh anyway.
-        controller.enable_warm_start();
-    }
     Ok(Built {
         controller,
         backend: backend.name(),
@@ -327,5 +325,40 @@ mod tests {
         assert_eq!(cbf_core::Target::constant(&ramp), None);
         let bad = Target::Constant(vec![0.0, f64::NAN]);
         assert_eq!(cbf_core::Target::constant(&bad), None);
+    }
+
+    /// The default scenario's controller warm-starts on the active-set backend and not on
+    /// Clarabel, as each backend answers for itself (no name is compared); and on the active-set
+    /// backend the warm start shows: after the first steps, most solves need no dual iteration.
+    #[cfg(all(feature = "active-set", feature = "clarabel"))]
+    #[test]
+    fn the_controller_warm_starts_where_the_backend_can() {
+        let scenario = crate::scenario::default_scenario().load().unwrap();
+        for backend in [Backend::ActiveSet, Backend::Clarabel] {
+            let options = RunOptions {
+                backend: Some(backend.name().to_owned()),
+                ..RunOptions::default()
+            };
+            let mut controller = build(&scenario, &options).unwrap().controller;
+            assert_eq!(
+                controller.warm_starts(),
+                backend == Backend::ActiveSet,
+                "{backend}"
+            );
+            let mut q = scenario.q0.clone();
+            let mut without_iterations = 0;
+            for k in 0..200 {
+                let info = controller.step(&q, k as f64 * scenario.dt).unwrap();
+                assert!(info.is_solved(), "{backend} step {k}");
+                without_iterations += usize::from(info.iterations == 0);
+                for (qi, ui) in q.iter_mut().zip(controller.u()) {
+                    *qi += scenario.dt * ui;
+                }
+            }
+            match backend {
+                Backend::ActiveSet => assert!(without_iterations > 150, "{without_iterations}"),
+                _ => assert_eq!(without_iterations, 0),
+            }
+        }
     }
 }

@@ -6,7 +6,7 @@ use cbf_core::{
     StateSelection, Tracking, VelocityResolved,
 };
 use priority::{InsertionForm, Prioritization};
-use qp_backends::WarmStart;
+use qp_backends::QpSolver;
 use std::ops::Range;
 
 /// A constant `K` and constant `rho`: the simplest `Prioritization`.
@@ -180,19 +180,27 @@ pub fn disc_safety(radius: f64, alpha: f64) -> CbfTask<StateSelection, BallSet> 
 
 /// A single integrator in the plane that must stay in the unit ball (safety) while three soft
 /// targets pull it apart (`t1` to (2, 0), `t2` to (-2, 0), `t3` to (0, 2)), warm-started.
-pub fn ball_and_three_targets<Q: WarmStart, P: Prioritization>(
+pub fn ball_and_three_targets<Q: QpSolver, P: Prioritization>(
     prioritization: P,
     settings: Q::Settings,
 ) -> Controller<VelocityResolved, Q, P> {
-    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+    ball_and_three_targets_warm(prioritization, settings, true)
+}
+
+/// [`ball_and_three_targets`] with the warm-start switch `warm_start`.
+pub fn ball_and_three_targets_warm<Q: QpSolver, P: Prioritization>(
+    prioritization: P,
+    settings: Q::Settings,
+    warm_start: bool,
+) -> Controller<VelocityResolved, Q, P> {
+    ControllerBuilder::new(VelocityResolved::new(2))
         .task("ball", disc_safety(1.0, 5.0))
         .task("t1", track(&[0, 1], &[2.0, 0.0], 1.0, 1.0))
         .task("t2", track(&[0, 1], &[-2.0, 0.0], 1.0, 1.0))
         .task("t3", track(&[0, 1], &[0.0, 2.0], 1.0, 1.0))
+        .warm_start(warm_start)
         .build::<Q, _>(prioritization, settings)
-        .unwrap();
-    ctl.enable_warm_start();
-    ctl
+        .unwrap()
 }
 
 /// `a . u` for the row diagnostics checks.

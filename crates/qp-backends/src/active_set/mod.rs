@@ -12,9 +12,7 @@ use guess::{GuessCheck, Start, Tolerances};
 use hessian::Hessian;
 use kernels::axpy;
 
-use crate::problem::{
-    BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus, WarmStart,
-};
+use crate::problem::{BoundState, QpDims, QpError, QpInfo, QpRef, QpSolution, QpSolver, QpStatus};
 use crate::validate::{
     all_finite, check_finite_matrix, check_shape, check_solution, check_vectors,
 };
@@ -105,7 +103,7 @@ impl ActiveSetSettings {
 /// # Warm start
 ///
 /// With [`ActiveSetSettings::warm_start`] (the default) a solve first tries the working set of the
-/// previous optimal solve (or the one given to [`WarmStart::warm_start_from`]): one
+/// previous optimal solve (or the one given to [`QpSolver::warm_start_from`]): one
 /// equality-constrained solve over those rows, accepted only if it satisfies the KKT conditions
 /// (`V = J0' N`, `(V'V) lambda = b - N'x0`, `x = x0 + J0 V lambda`, with `J0 J0' = P^{-1}`). A control loop whose active set does not change thus needs no dual iteration
 /// at all (`iterations = 0`). When the guess fails, the method above runs from `x0`, taking the
@@ -165,11 +163,11 @@ pub struct ActiveSetSolver {
     n_eq_active: usize,
     is_active: Vec<bool>,
     /// The remembered working set: rows of `G` and bounds active in the previous optimal solve
-    /// (or given to [`WarmStart::warm_start_from`]).
+    /// (or given to [`QpSolver::warm_start_from`]).
     warm_ineq: Vec<bool>,
     warm_box: Vec<BoundState>,
     /// The same working set's inequality and bound constraint ids, valid while the constraint
-    /// list has the layout `warm_layout` (`None` after [`WarmStart::warm_start_from`] gave another
+    /// list has the layout `warm_layout` (`None` after [`QpSolver::warm_start_from`] gave another
     /// working set).
     warm_ids: Vec<usize>,
     warm_layout: Option<u64>,
@@ -532,9 +530,13 @@ impl QpSolver for ActiveSetSolver {
                 .unwrap_or_else(|| qp.objective(&out.x)),
         })
     }
-}
 
-impl WarmStart for ActiveSetSolver {
+    /// `true` whatever [`ActiveSetSettings::warm_start`] says: that setting decides only whether
+    /// a solve remembers its own working set; a guess handed over is always tried first.
+    fn supports_warm_start(&self) -> bool {
+        true
+    }
+
     fn warm_start_from(&mut self, guess: &QpSolution) {
         if guess.active_ineq.len() == self.dims.m_ineq && guess.active_box.len() == self.dims.n {
             // The active set this solver remembers already (a control loop handing back the
