@@ -38,7 +38,7 @@ impl Default for ClarabelSettings {
 pub const LOOSE_RHS: f64 = 1e6;
 
 /// Where a row handed to Clarabel comes from.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Origin {
     Eq(usize),
     Ineq(usize),
@@ -64,9 +64,45 @@ enum Origin {
 ///   `1e8` to `1e17`. With `1e12` here, 29,998 of the 30,001 steps of `cbf run --backend clarabel`
 ///   failed; with `1e6`, none (measured on the default scenario). The active-set backend needs
 ///   no such cut-off;
-/// * presolve off (there is nothing left for it to remove) and verbose output off.
+/// * presolve off (there is nothing left for it to remove), structural zeros kept (Clarabel
+///   refuses data updates otherwise) and verbose output off.
 ///
-/// Clarabel builds its own sparse matrices, so this backend allocates on every solve.
+/// # Repeated solves: one Clarabel solver, updated in place
+///
+/// The Clarabel solver (its problem data, its KKT system's symbolic factorisation) is built by
+/// the first solve and kept. A later solve hands Clarabel only the new numbers (`P`'s and the
+/// rows' nonzero values, `q`, the right-hand sides) through its data updaters, and Clarabel then
+/// runs from its own default starting point, as a fresh solver would; the equilibration computed
+/// at the build is reapplied to the new data rather than computed again, so the iterates differ
+/// from a fresh solver's in rounding, within the tolerances. That holds while the problem keeps
+/// the structure the solver was built with:
+///
+/// * the same rows are handed over, in the same order (the same rows and bounds infinite,
+///   all-zero or looser than [`LOOSE_RHS`] as at the build);
+/// * every nonzero entry lies in the built sparsity pattern. The pattern is the set of entries of
+///   `P`'s upper triangle and of the rows of `A` and `G` that have been nonzero in any solve so
+///   far, the ones zero today passed as explicit zeros, so that an entry switching between zero
+///   and nonzero costs one rebuild, not one per switch.
+///
+/// A solve that breaks either builds the solver again (with the pattern grown to hold the new
+/// entries); [`ClarabelSolver::solver_builds`] counts the builds. In the controller's loop, the
+/// steps that build are the first, those where an entry of `G` is nonzero for the first time
+/// (the first steps, a priority transition that fills a row of `K`), and those where the set of
+/// rows changes: a joint-limit bound crossing [`LOOSE_RHS`] or changing side (its row's gradient
+/// changing sign), a row switched off, a task's rows all zero. Over the 30,001 steps of the
+/// default scenario that made 12 builds: the first, 2 for new entries (at 1 ms and at the
+/// transition at 10 s), 9 for joint-limit bounds.
+///
+/// # Allocation
+///
+/// This backend does not keep the trait's no-allocation promise in full. A solve that updates
+/// the data in place makes one heap allocation, inside Clarabel: its solve clears the table of
+/// its sub-timers and re-creates a nested one (404 bytes on the controller's QP); the rest of
+/// the solve reuses its buffers. A solve that builds the solver allocates Clarabel's matrices,
+/// factorisation and workspaces: on the controller's QP 130 allocations, 21 kB, where every
+/// solve took 141 allocations and 23 kB when each one built its own solver. Both counts are
+/// checked with a counting allocator in `tests/alloc.rs`. A clone shares no Clarabel solver: its
+/// first solve builds one.
 ///
 /// Statuses: `Solved` is [`QpStatus::Optimal`]; `PrimalInfeasible` / `AlmostPrimalInfeasible` are
 /// [`QpStatus::Infeasible`]; `DualInfeasible` / `AlmostDualInfeasible` are [`QpStatus::Unbounded`]
@@ -74,16 +110,97 @@ enum Origin {
 /// [`QpStatus::IterationLimit`]; everything else (including `AlmostSolved`, reduced accuracy) is
 /// [`QpStatus::NumericalTrouble`]. Whatever the status, `x` is Clarabel's last iterate when finite,
 /// zeros otherwise.
-#[derive(Debug, Clone)]
+///
+/// No warm start: the [`QpSolver`] warm-start methods keep their defaults
+/// (`supports_warm_start() == false`), since an interior-point method starts from its own point.
 pub struct ClarabelSolver {
     dims: QpDims,
     settings: ClarabelSettings,
+    /// This solve's rows (buffers reused from solve to solve).
+    rows: Rows,
+    /// Per entry of `P` (row-major, upper triangle used), `G` and `A` (row-major): whether it has
+    /// been nonzero in some solve, i.e. is in the sparsity pattern handed to Clarabel.
+    p_seen: Vec<bool>,
+    g_seen: Vec<bool>,
+    a_seen: Vec<bool>,
+    /// `q`, `P`'s and the rows' nonzero values in the built pattern's order (update buffers).
+    q: Vec<f64>,
+    p_values: Vec<f64>,
+    a_values: Vec<f64>,
+    built: Option<Built>,
+    builds: u64,
+}
+
+/// A Clarabel solver and the structure it was built for.
+struct Built {
+    solver: DefaultSolver<f64>,
+    /// The rows handed over, in order.
+    origin: Vec<Origin>,
+    /// The sparsity patterns (CSC column pointers and row indices) of `P`'s upper triangle and
+    /// of the rows.
+    p_pattern: Pattern,
+    a_pattern: Pattern,
+    /// `P`'s values last handed over, in `p_pattern`'s order (an unchanged `P` is not updated).
+    p_values: Vec<f64>,
+}
+
+/// A CSC sparsity pattern.
+struct Pattern {
+    colptr: Vec<usize>,
+    rowval: Vec<usize>,
+}
+
+impl Pattern {
+    /// The pattern of the `nrows x ncols` matrix whose entry `(i, j)` is present where
+    /// `present(i, j)`.
+    fn new(nrows: usize, ncols: usize, present: impl Fn(usize, usize) -> bool) -> Self {
+        let mut colptr = Vec::with_capacity(ncols + 1);
+        let mut rowval = Vec::new();
+        colptr.push(0);
+        for j in 0..ncols {
+            rowval.extend((0..nrows).filter(|&i| present(i, j)));
+            colptr.push(rowval.len());
+        }
+        Self { colptr, rowval }
+    }
+
+    /// Writes `value(i, j)` for every entry of the pattern into `out`, in CSC order.
+    fn gather(&self, out: &mut [f64], value: impl Fn(usize, usize) -> f64) {
+        for (j, span) in self.colptr.windows(2).enumerate() {
+            let (rows, out) = (&self.rowval[span[0]..span[1]], &mut out[span[0]..span[1]]);
+            for (o, &i) in out.iter_mut().zip(rows) {
+                *o = value(i, j);
+            }
+        }
+    }
+
+    fn nnz(&self) -> usize {
+        self.rowval.len()
+    }
+
+    /// A CSC matrix of this pattern with the values `nzval`.
+    fn matrix(&self, nrows: usize, ncols: usize, nzval: &[f64]) -> CscMatrix<f64> {
+        CscMatrix::new(
+            nrows,
+            ncols,
+            self.colptr.clone(),
+            self.rowval.clone(),
+            nzval.to_vec(),
+        )
+    }
 }
 
 impl ClarabelSolver {
     /// The settings in use.
     pub fn settings(&self) -> &ClarabelSettings {
         &self.settings
+    }
+
+    /// How many solves so far built a new Clarabel solver (the first one, and those whose rows
+    /// or sparsity pattern differed from the last build's); every other solve updated the data
+    /// in place and allocated nothing.
+    pub fn solver_builds(&self) -> u64 {
+        self.builds
     }
 
     fn clarabel_settings(&self) -> DefaultSettings<f64> {
@@ -94,12 +211,160 @@ impl ClarabelSolver {
             tol_feas: self.settings.tol_feas,
             verbose: false,
             presolve_enable: false,
+            input_sparse_dropzeros: false,
             ..DefaultSettings::default()
+        }
+    }
+
+    /// Adds this solve's nonzero entries (of `P`'s upper triangle and of the rows handed over)
+    /// to the pattern; returns whether it grew.
+    fn note_pattern(&mut self, qp: &QpRef<'_>) -> bool {
+        let n = self.dims.n;
+        let mut grew = false;
+        let mut note = |seen: &mut bool, v: f64| {
+            if v != 0.0 && !*seen {
+                *seen = true;
+                grew = true;
+            }
+        };
+        for i in 0..n {
+            for j in i..n {
+                note(&mut self.p_seen[i * n + j], qp.p.get(i, j));
+            }
+        }
+        for (r, origin) in self.rows.origin.iter().enumerate() {
+            let seen = match *origin {
+                Origin::Eq(i) => &mut self.a_seen[i * n..(i + 1) * n],
+                Origin::Ineq(i) => &mut self.g_seen[i * n..(i + 1) * n],
+                // A bound's row is the unit row: always the same single entry.
+                Origin::Lower(_) | Origin::Upper(_) => continue,
+            };
+            for (seen, &v) in seen.iter_mut().zip(&self.rows.data[r * n..(r + 1) * n]) {
+                note(seen, v);
+            }
+        }
+        grew
+    }
+
+    /// Whether entry `(r, j)` of the rows handed over is in the pattern.
+    fn row_entry_present(&self, r: usize, j: usize) -> bool {
+        let n = self.dims.n;
+        match self.rows.origin[r] {
+            Origin::Eq(i) => self.a_seen[i * n + j],
+            Origin::Ineq(i) => self.g_seen[i * n + j],
+            Origin::Lower(i) | Origin::Upper(i) => i == j,
+        }
+    }
+
+    /// Hands this solve's numbers to the built solver, when it has this solve's structure.
+    /// Returns `false` (and changes nothing) when it has not, or when Clarabel refuses.
+    fn update_in_place(&mut self, qp: &QpRef<'_>) -> bool {
+        let Some(built) = self.built.as_mut() else {
+            return false;
+        };
+        if built.origin != self.rows.origin {
+            return false;
+        }
+        let n = self.dims.n;
+        let rows = &self.rows;
+        built
+            .a_pattern
+            .gather(&mut self.a_values, |i, j| rows.data[i * n + j]);
+        built
+            .p_pattern
+            .gather(&mut self.p_values, |i, j| qp.p.get(i, j));
+        self.q.copy_from_slice(qp.q);
+        let solver = &mut built.solver;
+        let p_changed = built.p_values != self.p_values;
+        let updated = (!p_changed || solver.update_P(&self.p_values).is_ok())
+            && solver.update_q(&self.q).is_ok()
+            && solver.update_A(&self.a_values).is_ok()
+            && solver.update_b(&self.rows.rhs).is_ok();
+        if !updated {
+            // Some data may have reached the solver: build afresh.
+            self.built = None;
+            return false;
+        }
+        if p_changed {
+            built.p_values.copy_from_slice(&self.p_values);
+        }
+        true
+    }
+
+    /// Builds a Clarabel solver for this solve's rows and the current pattern; leaves none when
+    /// Clarabel refuses the data (not expected: sizes and settings are checked before).
+    fn build(&mut self, qp: &QpRef<'_>, m_eq: usize) {
+        self.built = None;
+        self.builds += 1;
+        let n = self.dims.n;
+        let m = self.rows.len();
+        let p_pattern = Pattern::new(n, n, |i, j| i <= j && self.p_seen[i * n + j]);
+        let a_pattern = Pattern::new(m, n, |r, j| self.row_entry_present(r, j));
+        self.p_values.resize(p_pattern.nnz(), 0.0);
+        self.a_values.resize(a_pattern.nnz(), 0.0);
+        p_pattern.gather(&mut self.p_values, |i, j| qp.p.get(i, j));
+        let data = &self.rows.data;
+        a_pattern.gather(&mut self.a_values, |i, j| data[i * n + j]);
+        let mut cones = Vec::with_capacity(2);
+        if m_eq > 0 {
+            cones.push(SupportedConeT::ZeroConeT(m_eq));
+        }
+        if m > m_eq {
+            cones.push(SupportedConeT::NonnegativeConeT(m - m_eq));
+        }
+        let Ok(solver) = DefaultSolver::new(
+            &p_pattern.matrix(n, n, &self.p_values),
+            qp.q,
+            &a_pattern.matrix(m, n, &self.a_values),
+            &self.rows.rhs,
+            &cones,
+            self.clarabel_settings(),
+        ) else {
+            return;
+        };
+        self.built = Some(Built {
+            solver,
+            origin: self.rows.origin.clone(),
+            p_values: self.p_values.clone(),
+            p_pattern,
+            a_pattern,
+        });
+    }
+}
+
+impl Clone for ClarabelSolver {
+    /// A solver with the same settings and pattern, without a built Clarabel solver (Clarabel's
+    /// solver cannot be cloned): the clone's first solve builds one.
+    fn clone(&self) -> Self {
+        Self {
+            dims: self.dims,
+            settings: self.settings,
+            rows: self.rows.clone(),
+            p_seen: self.p_seen.clone(),
+            g_seen: self.g_seen.clone(),
+            a_seen: self.a_seen.clone(),
+            q: self.q.clone(),
+            p_values: self.p_values.clone(),
+            a_values: self.a_values.clone(),
+            built: None,
+            builds: self.builds,
         }
     }
 }
 
+impl std::fmt::Debug for ClarabelSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ClarabelSolver")
+            .field("dims", &self.dims)
+            .field("settings", &self.settings)
+            .field("built", &self.built.is_some())
+            .field("solver_builds", &self.builds)
+            .finish_non_exhaustive()
+    }
+}
+
 /// The rows given to Clarabel: normalised dense rows, right-hand sides, scales and origins.
+#[derive(Debug, Clone)]
 struct Rows {
     n: usize,
     data: Vec<f64>,
@@ -109,6 +374,24 @@ struct Rows {
 }
 
 impl Rows {
+    /// Empty buffers with room for `max_rows` rows of length `n`.
+    fn with_capacity(n: usize, max_rows: usize) -> Self {
+        Self {
+            n,
+            data: Vec::with_capacity(max_rows * n),
+            rhs: Vec::with_capacity(max_rows),
+            scale: Vec::with_capacity(max_rows),
+            origin: Vec::with_capacity(max_rows),
+        }
+    }
+
+    fn clear(&mut self) {
+        self.data.clear();
+        self.rhs.clear();
+        self.scale.clear();
+        self.origin.clear();
+    }
+
     /// Pushes `row / |row|`; returns `false` (and pushes nothing) for an all-zero row.
     fn push(&mut self, row: &[f64], rhs: f64, origin: Origin) -> bool {
         let max_abs = row.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -150,58 +433,13 @@ impl Rows {
     fn len(&self) -> usize {
         self.rhs.len()
     }
-
-    /// The rows as a CSC matrix (explicit zeros dropped).
-    fn to_csc(&self) -> CscMatrix<f64> {
-        let (m, n) = (self.len(), self.n);
-        let mut colptr = Vec::with_capacity(n + 1);
-        let mut rowval = Vec::new();
-        let mut nzval = Vec::new();
-        colptr.push(0);
-        for j in 0..n {
-            for i in 0..m {
-                let v = self.data[i * n + j];
-                if v != 0.0 {
-                    rowval.push(i);
-                    nzval.push(v);
-                }
-            }
-            colptr.push(rowval.len());
-        }
-        CscMatrix::new(m, n, colptr, rowval, nzval)
-    }
 }
 
-/// The upper triangle of `P` as a CSC matrix.
-fn upper_csc(qp: &QpRef<'_>) -> CscMatrix<f64> {
+/// Fills `rows` with the rows of `qp` handed to Clarabel; returns the number of equality rows,
+/// or `Err(())` when an all-zero row fails (the problem is infeasible as written).
+fn build_rows(qp: &QpRef<'_>, tol: f64, rows: &mut Rows) -> Result<usize, ()> {
     let n = qp.p.nrows();
-    let mut colptr = Vec::with_capacity(n + 1);
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    colptr.push(0);
-    for j in 0..n {
-        for i in 0..=j {
-            let v = qp.p.get(i, j);
-            if v != 0.0 {
-                rowval.push(i);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    CscMatrix::new(n, n, colptr, rowval, nzval)
-}
-
-/// Builds the rows; `Err(())` when an all-zero row fails (the problem is infeasible as written).
-fn build_rows(qp: &QpRef<'_>, tol: f64) -> Result<(Rows, usize), ()> {
-    let n = qp.p.nrows();
-    let mut rows = Rows {
-        n,
-        data: Vec::new(),
-        rhs: Vec::new(),
-        scale: Vec::new(),
-        origin: Vec::new(),
-    };
+    rows.clear();
     for i in 0..qp.a.nrows() {
         if !rows.push(qp.a.row(i), qp.b[i], Origin::Eq(i)) && qp.b[i].abs() > tol {
             return Err(());
@@ -228,7 +466,7 @@ fn build_rows(qp: &QpRef<'_>, tol: f64) -> Result<(Rows, usize), ()> {
             rows.push_unit(i, -1.0, -lb[i], Origin::Lower(i));
         }
     }
-    Ok((rows, m_eq))
+    Ok(m_eq)
 }
 
 fn map_status(status: SolverStatus) -> QpStatus {
@@ -279,7 +517,20 @@ impl QpSolver for ClarabelSolver {
                 value: 0.0,
             });
         }
-        Ok(Self { dims, settings })
+        let QpDims { n, m_ineq, m_eq } = dims;
+        Ok(Self {
+            dims,
+            settings,
+            rows: Rows::with_capacity(n, m_eq + m_ineq + 2 * n),
+            p_seen: vec![false; n * n],
+            g_seen: vec![false; m_ineq * n],
+            a_seen: vec![false; m_eq * n],
+            q: vec![0.0; n],
+            p_values: Vec::new(),
+            a_values: Vec::new(),
+            built: None,
+            builds: 0,
+        })
     }
 
     fn dims(&self) -> QpDims {
@@ -291,28 +542,18 @@ impl QpSolver for ClarabelSolver {
         check_solution(self.dims, out)?;
         check_symmetric(qp.p.as_slice(), self.dims.n)?;
         clear(out);
-        let Ok((rows, m_eq)) = build_rows(qp, self.settings.tol_feas) else {
+        let Ok(m_eq) = build_rows(qp, self.settings.tol_feas, &mut self.rows) else {
             return Ok(QpInfo {
                 status: QpStatus::Infeasible,
                 iterations: 0,
                 objective: qp.objective(&out.x),
             });
         };
-        let mut cones = Vec::with_capacity(2);
-        if m_eq > 0 {
-            cones.push(SupportedConeT::ZeroConeT(m_eq));
+        let grew = self.note_pattern(qp);
+        if grew || !self.update_in_place(qp) {
+            self.build(qp, m_eq);
         }
-        if rows.len() > m_eq {
-            cones.push(SupportedConeT::NonnegativeConeT(rows.len() - m_eq));
-        }
-        let Ok(mut solver) = DefaultSolver::new(
-            &upper_csc(qp),
-            qp.q,
-            &rows.to_csc(),
-            &rows.rhs,
-            &cones,
-            self.clarabel_settings(),
-        ) else {
+        let Some(Built { solver, .. }) = self.built.as_mut() else {
             // Sizes and settings are checked above, so Clarabel has nothing left to refuse.
             return Ok(QpInfo {
                 status: QpStatus::NumericalTrouble,
@@ -342,6 +583,7 @@ impl QpSolver for ClarabelSolver {
             });
         }
         out.x.copy_from_slice(&sol.x);
+        let rows = &self.rows;
         for (r, origin) in rows.origin.iter().enumerate() {
             let (z, s) = (sol.z[r], sol.s[r]);
             let y = z * rows.scale[r];

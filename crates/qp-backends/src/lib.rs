@@ -47,7 +47,22 @@
 //!   first solves: `Vec::clone` keeps no spare capacity). Its type docs give the
 //!   method, the statuses and what `x` holds on each.
 //! * [`ClarabelSolver`] (feature `clarabel`): Clarabel's interior-point method as an independent
-//!   second backend (verbose off, presolve off, infinite and all-zero rows left out).
+//!   second backend (verbose off, presolve off, infinite and all-zero rows left out). It builds
+//!   its Clarabel solver once and hands later solves' numbers to it in place while the rows and
+//!   the sparsity pattern stay those of the build; a solve whose rows or pattern changed builds
+//!   again. Allocation: a solve updated in place makes one small allocation inside Clarabel (its
+//!   timers), a solve that builds allocates Clarabel's matrices and workspaces. Its type docs say
+//!   which solves build.
+//!
+//! # Warm starts: one capability, asked of the backend
+//!
+//! Whether a backend can start from a given active set is part of [`QpSolver`]:
+//! [`QpSolver::supports_warm_start`] (`true` for the active-set backend, `false` for Clarabel,
+//! per variant for [`AnySolver`]), [`QpSolver::warm_start_from`], [`QpSolver::reset_warm_start`]
+//! and [`QpSolver::continues_from_last_solve`], with defaults that describe a backend without
+//! warm starts. A caller never compares backend names: cbf-core's controller has one switch,
+//! `ControllerBuilder::warm_start` (on by default), and warm-starts when it is on and the
+//! backend says it supports it, read once when the controller is built.
 //!
 //! [`available_backends`] lists the compiled-in names (default first); [`Backend::from_name`] and
 //! [`AnySolver`] choose one at run time (the CLI's `--backend NAME`); [`DefaultSolver`] is the

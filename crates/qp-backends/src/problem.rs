@@ -322,7 +322,16 @@ impl QpSolution {
     }
 }
 
-/// A QP backend. All allocation happens in [`QpSolver::new`]; `solve` reuses the buffers.
+/// A QP backend.
+///
+/// # Allocation
+///
+/// [`QpSolver::new`] sets the backend up for its [`QpDims`]; what `solve` may allocate after
+/// that is each backend's own promise, stated on its type (`ActiveSetSolver`, `ClarabelSolver`)
+/// and in the crate docs. The active-set backend allocates nothing. The Clarabel backend
+/// allocates in full only on the solves that build a new Clarabel solver (the first one, and
+/// those whose set of rows or sparsity pattern differs from the last build's); the others make
+/// one small allocation inside Clarabel.
 ///
 /// # Warm starts
 ///

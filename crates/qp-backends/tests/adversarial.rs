@@ -619,6 +619,66 @@ fn well_conditioned_warm_sequences_agree_with_clarabel() {
     assert!(compared > 400, "only {compared} optimal solves compared");
 }
 
+/// The Clarabel backend's in-place updates along the well-conditioned random sequences (every
+/// change of `mutate` except rescaling: right-hand sides, row entries, `P`, `q`, rows turning
+/// all-zero or single-variable and back, variables fixed by their bounds): one solver through the
+/// whole sequence against a fresh one per problem: the same status and, when optimal, the KKT
+/// conditions and the same `x` in the sense of `common::assert_agree` (objectives within
+/// `1e-6 (1 + |f|)`, `1/2 |dx|_P^2 <= 1e-7 (1 + |f|)`). Both are Clarabel's answers to the same
+/// data within its tolerances; the kept solver reuses the equilibration of its last build, so it
+/// may stop an iteration earlier or later. Where the cost is small the two `x` may then differ
+/// well beyond Clarabel's tolerances in the Euclidean norm (5.6e-4 in one entry at seed 2, step 1,
+/// whose optimal cost is -1.6e-4), but not in the `P`-norm, which the duality gap controls.
+/// Most solves must update in place, and some must rebuild (the rows or the pattern changed).
+#[cfg(feature = "clarabel")]
+#[test]
+fn clarabel_updated_in_place_agrees_with_fresh_solves() {
+    use qp_backends::ClarabelSolver;
+    let (mut solves, mut builds, mut worst) = (0, 0, 0.0_f64);
+    for seed in 0..40 {
+        let mut rng = SplitMix64::new(0xc1a8_0000 + seed);
+        let (base, _) = random_problem(&mut rng, false);
+        let alt = alternative_rhs(&base);
+        let mut prob = base.clone();
+        let mut kept = ClarabelSolver::new(prob.dims(), Default::default()).unwrap();
+        let mut sol = QpSolution::new(prob.dims());
+        for step in 0..20 {
+            let kind = if step == 0 {
+                None
+            } else {
+                Some(mutate(&mut rng, &mut prob, (&base, &alt), false))
+            };
+            let what = format!("seed {seed} step {step} change {kind:?}");
+            let info = kept.solve(&prob.as_ref(), &mut sol).unwrap();
+            let (info_f, sol_f) = prob.solve_with::<ClarabelSolver>(Default::default());
+            assert_eq!(info.status, info_f.status, "{what}");
+            if info.status == QpStatus::Optimal {
+                let dist = common::half_p_dist2(&prob, &sol.x, &sol_f.x);
+                worst = worst.max(dist / (1.0 + info_f.objective.abs()));
+                common::assert_agree(
+                    &what,
+                    &prob,
+                    (info.objective, &sol.x),
+                    (info_f.objective, &sol_f.x),
+                );
+                let (info_a, sol_a) = prob.solve_with::<ActiveSetSolver>(cold());
+                assert_eq!(info_a.status, QpStatus::Optimal, "{what}");
+                common::assert_agree(
+                    &what,
+                    &prob,
+                    (info.objective, &sol.x),
+                    (info_a.objective, &sol_a.x),
+                );
+            }
+            solves += 1;
+        }
+        builds += kept.solver_builds();
+    }
+    eprintln!("{builds} builds in {solves} solves, worst {worst:e}");
+    assert!(builds > 40, "{builds} builds: some changes must rebuild");
+    assert!(builds < solves / 2, "{builds} builds in {solves} solves");
+}
+
 /// Warm solves interleaved with rejected input and with arbitrary warm-start guesses: a solve that
 /// fails validation (a NaN in a row of `G` or `A` part-way through the rows, in `h`, a `P` that is
 /// not positive definite) may have updated some caches before it stopped, and a guess given by

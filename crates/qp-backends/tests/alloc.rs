@@ -1,11 +1,13 @@
 //! `ActiveSetSolver::solve` allocates nothing after setup: checked with the counting allocator on
 //! warm and cold solves, a changed dense Hessian, equalities and bounds, an infeasible problem and
-//! a refused (bad) input.
+//! a refused (bad) input. `ClarabelSolver::solve` allocates in full only when it builds its
+//! Clarabel solver: a solve that updates it in place makes at most one allocation (Clarabel's own
+//! timers).
 #![cfg(feature = "active-set")]
 
 mod common;
 
-use common::{controller_problem, Problem};
+use common::{controller_problem, controller_problem_moved, Problem};
 use qp_backends::{ActiveSetSettings, ActiveSetSolver, QpSolution, QpSolver, QpStatus};
 
 #[global_allocator]
@@ -76,4 +78,49 @@ fn dense_hessian_changes_equalities_infeasibility_and_errors_allocate_nothing() 
         assert!(solver.solve(&bad.as_ref(), &mut sol).is_err());
     });
     assert_eq!(allocations, 0);
+}
+
+/// The Clarabel backend's promise on the controller's QP, its right-hand sides and its task rows'
+/// entries changing from solve to solve (a moving robot), and a Hessian changing too: the first
+/// solve builds the Clarabel solver (and allocates), the next ones update it in place and
+/// allocate at most once each (Clarabel's solve re-creates one table of its timers); a row
+/// switched off (`h = +inf`) changes the rows handed over, so that solve builds again.
+#[cfg(feature = "clarabel")]
+#[test]
+fn clarabel_allocates_only_when_it_builds_its_solver() {
+    use qp_backends::ClarabelSolver;
+    assert!(test_kit::allocator_is_counting());
+    let mut problems: Vec<Problem> = (0..20)
+        .map(|k| controller_problem_moved(0.5 * k as f64, 1e-3 * k as f64))
+        .collect();
+    let n = problems[0].n;
+    problems[10].p[(n - 1) * n + n - 1] *= 2.0;
+    let dims = problems[0].dims();
+    let mut solver = ClarabelSolver::new(dims, Default::default()).unwrap();
+    let mut sol = QpSolution::new(dims);
+    let mut solve = |p: &Problem| solver.solve(&p.as_ref(), &mut sol).unwrap().status;
+    let (status, first) = test_kit::allocations_during(|| solve(&problems[0]));
+    assert_eq!(status, QpStatus::Optimal);
+    assert!(first > 100, "the first solve builds: {first} allocations");
+    let (optimal, allocations) = test_kit::allocations_during(|| {
+        problems[1..]
+            .iter()
+            .filter(|p| solve(p) == QpStatus::Optimal)
+            .count()
+    });
+    assert_eq!(optimal, problems.len() - 1);
+    assert!(
+        allocations < problems.len(),
+        "{allocations} allocations in {} solves updated in place",
+        problems.len() - 1
+    );
+    let mut switched_off = problems[0].clone();
+    switched_off.h[8] = f64::INFINITY;
+    let (status, rebuilt) = test_kit::allocations_during(|| solve(&switched_off));
+    assert_eq!(status, QpStatus::Optimal);
+    assert!(
+        rebuilt > 100,
+        "a new set of rows, built again: {rebuilt} allocations"
+    );
+    assert_eq!(solver.solver_builds(), 2);
 }

@@ -294,6 +294,77 @@ mod clarabel {
     fn repeats_the_answer() {
         run_suite_twice::<ClarabelSolver>(Default::default());
     }
+
+    /// The kept Clarabel solver does not stop the backend from moving to another thread (a
+    /// controller running in its own thread owns one).
+    #[test]
+    fn is_send() {
+        fn send<T: Send>() {}
+        send::<ClarabelSolver>();
+        send::<qp_backends::AnySolver>();
+    }
+
+    /// One solver through a sequence of the controller's QPs, each answer against a fresh
+    /// solver's (same status, `x` within `1e-7 (1 + |x|)`) and the KKT conditions, and the builds
+    /// counted: new numbers are updated in place, an entry turning zero or back (already in the
+    /// pattern) too; an entry never nonzero before grows the pattern and a row switched off or
+    /// on changes the rows handed over, and those solves build the Clarabel solver again.
+    #[test]
+    fn updates_in_place_and_rebuilds_on_a_new_structure() {
+        let base = controller_problem(0.0);
+        let n = base.n;
+        let with = |f: &dyn Fn(&mut Problem)| {
+            let mut p = common::controller_problem_moved(2e-3, 1e-4);
+            f(&mut p);
+            p
+        };
+        // Row 7 is the first task row (its slack is column 7); row 8 the second.
+        let steps: Vec<(&str, Problem, u64)> = vec![
+            ("first solve", base.clone(), 1),
+            ("moved", common::controller_problem_moved(1e-3, 1e-4), 1),
+            (
+                "moved again",
+                common::controller_problem_moved(2e-3, 1e-4),
+                1,
+            ),
+            ("an entry turns zero", with(&|p| p.g[7 * n + 3] = 0.0), 1),
+            ("the entry back", with(&|_| {}), 1),
+            (
+                "an entry new to the pattern",
+                with(&|p| p.g[7 * n + 8] = -0.5),
+                2,
+            ),
+            ("that entry zero again", with(&|_| {}), 2),
+            ("a row switched off", with(&|p| p.h[8] = f64::INFINITY), 3),
+            (
+                "still off, moved",
+                {
+                    let mut p = common::controller_problem_moved(3e-3, 2e-4);
+                    p.h[8] = f64::INFINITY;
+                    p
+                },
+                3,
+            ),
+            ("the row back on", with(&|_| {}), 4),
+            ("P changed", with(&|p| p.p[(n - 1) * n + n - 1] *= 3.0), 4),
+            ("back to the start", base.clone(), 4),
+        ];
+        let mut solver = ClarabelSolver::new(base.dims(), Default::default()).unwrap();
+        let mut sol = qp_backends::QpSolution::new(base.dims());
+        for (what, prob, builds) in &steps {
+            let info = solver.solve(&prob.as_ref(), &mut sol).unwrap();
+            let (fresh_info, fresh) = prob.solve_with::<ClarabelSolver>(Default::default());
+            assert_eq!(fresh_info.status, QpStatus::Optimal, "{what}");
+            check_outcome(what, prob, &info, &sol, fresh_info.status);
+            assert!(
+                same_x(&sol.x, &fresh.x, 1e-7),
+                "{what}: {:?} vs {:?}",
+                sol.x,
+                fresh.x
+            );
+            assert_eq!(solver.solver_builds(), *builds, "{what}");
+        }
+    }
 }
 
 #[cfg(all(feature = "active-set", feature = "clarabel"))]
