@@ -7,7 +7,8 @@
 //! * `controller/active-set-warm-moving`: the same, but the task rows' entries also change by
 //!   ~1e-3 between the two problems, as a moving robot's Jacobians do (so no factor is reused);
 //! * `controller/active-set-cold`: the same with warm start off;
-//! * `controller/clarabel`: the same problems on Clarabel (interior point), for the ratio;
+//! * `controller/clarabel`: the same problems on Clarabel (interior point), for the ratio: one
+//!   solver whose data is updated in place (the two problems share their rows and pattern);
 //! * `kernel/*`: `d = J' n` at n = 10 written as plain loops vs faer's `matmul`, the measurement
 //!   behind the crate's choice of plain-loop kernels.
 

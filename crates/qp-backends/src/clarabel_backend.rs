@@ -72,10 +72,12 @@ enum Origin {
 /// The Clarabel solver (its problem data, its KKT system's symbolic factorisation) is built by
 /// the first solve and kept. A later solve hands Clarabel only the new numbers (`P`'s and the
 /// rows' nonzero values, `q`, the right-hand sides) through its data updaters, and Clarabel then
-/// runs from its own default starting point, as a fresh solver would; the equilibration computed
-/// at the build is reapplied to the new data rather than computed again, so the iterates differ
-/// from a fresh solver's in rounding, within the tolerances. That holds while the problem keeps
-/// the structure the solver was built with:
+/// runs from its own default starting point, as a fresh solver would. The equilibration (row and
+/// column scaling) computed at the build is reapplied to the new data rather than computed
+/// again, so the iterates differ a little from a fresh solver's and may stop an iteration
+/// earlier or later; the answers agree within Clarabel's tolerances (`tests/adversarial.rs`
+/// compares them along random sequences of changes). That holds while the problem keeps the
+/// structure the solver was built with:
 ///
 /// * the same rows are handed over, in the same order (the same rows and bounds infinite,
 ///   all-zero or looser than [`LOOSE_RHS`] as at the build);
@@ -87,11 +89,12 @@ enum Origin {
 /// A solve that breaks either builds the solver again (with the pattern grown to hold the new
 /// entries); [`ClarabelSolver::solver_builds`] counts the builds. In the controller's loop, the
 /// steps that build are the first, those where an entry of `G` is nonzero for the first time
-/// (the first steps, a priority transition that fills a row of `K`), and those where the set of
-/// rows changes: a joint-limit bound crossing [`LOOSE_RHS`] or changing side (its row's gradient
-/// changing sign), a row switched off, a task's rows all zero. Over the 30,001 steps of the
-/// default scenario that made 12 builds: the first, 2 for new entries (at 1 ms and at the
-/// transition at 10 s), 9 for joint-limit bounds.
+/// (a soft task's rows get their first nonzero entries in `u` when its `rho(t)` leaves 0, at its
+/// insertion), and those where the set of rows changes: a joint-limit bound crossing
+/// [`LOOSE_RHS`] or changing side (its coefficient changing sign), a row switched off, a task's
+/// rows all zero. Over the 30,001 steps of the default scenario (`cbf run`, either backend in
+/// the loop) that made 12 builds: the first, 2 for new entries (at 1 ms and at 10.001 s, the
+/// two insertions), 9 for changes of the joint-limit bounds.
 ///
 /// # Allocation
 ///
@@ -99,10 +102,10 @@ enum Origin {
 /// the data in place makes one heap allocation, inside Clarabel: its solve clears the table of
 /// its sub-timers and re-creates a nested one (404 bytes on the controller's QP); the rest of
 /// the solve reuses its buffers. A solve that builds the solver allocates Clarabel's matrices,
-/// factorisation and workspaces: on the controller's QP 130 allocations, 21 kB, where every
-/// solve took 141 allocations and 23 kB when each one built its own solver. Both counts are
-/// checked with a counting allocator in `tests/alloc.rs`. A clone shares no Clarabel solver: its
-/// first solve builds one.
+/// factorisation and workspaces: 130 allocations, 21 kB, on the controller's QP (counted with a
+/// counting allocator), where every solve took 141 allocations and 23 kB when each one built its
+/// own solver. `tests/alloc.rs` checks at most one allocation per solve updated in place. A clone
+/// shares no Clarabel solver: its first solve builds one.
 ///
 /// Statuses: `Solved` is [`QpStatus::Optimal`]; `PrimalInfeasible` / `AlmostPrimalInfeasible` are
 /// [`QpStatus::Infeasible`]; `DualInfeasible` / `AlmostDualInfeasible` are [`QpStatus::Unbounded`]
@@ -127,7 +130,9 @@ pub struct ClarabelSolver {
     q: Vec<f64>,
     p_values: Vec<f64>,
     a_values: Vec<f64>,
-    built: Option<Built>,
+    /// Boxed: Clarabel's solver is large, and [`crate::AnySolver`] is as large as its largest
+    /// variant.
+    built: Option<Box<Built>>,
     builds: u64,
 }
 
@@ -322,13 +327,13 @@ impl ClarabelSolver {
         ) else {
             return;
         };
-        self.built = Some(Built {
+        self.built = Some(Box::new(Built {
             solver,
             origin: self.rows.origin.clone(),
             p_values: self.p_values.clone(),
             p_pattern,
             a_pattern,
-        });
+        }));
     }
 }
 
@@ -553,7 +558,7 @@ impl QpSolver for ClarabelSolver {
         if grew || !self.update_in_place(qp) {
             self.build(qp, m_eq);
         }
-        let Some(Built { solver, .. }) = self.built.as_mut() else {
+        let Some(solver) = self.built.as_mut().map(|b| &mut b.solver) else {
             // Sizes and settings are checked above, so Clarabel has nothing left to refuse.
             return Ok(QpInfo {
                 status: QpStatus::NumericalTrouble,
