@@ -70,12 +70,10 @@ fn panda_controller<P: Prioritization>(
             other => panic!("no task {other}"),
         };
     }
-    let mut ctl = builder
+    builder
         .slack_weight(100.0)
         .build::<ActiveSetSolver, _>(prioritization, Default::default())
-        .unwrap();
-    ctl.enable_warm_start();
-    ctl
+        .unwrap()
 }
 
 /// The stack `levels` (one task per level, highest first) over the tasks `position`, `posture`.
