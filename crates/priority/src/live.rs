@@ -208,11 +208,6 @@ impl Prioritization for LiveSchedule {
     /// # Panics
     /// When `k.len() != n_rows * n_tasks` (a caller's sizing bug, not user input).
     fn k_at(&self, t: f64, k: &mut [f64]) {
-        assert_eq!(
-            k.len(),
-            self.n_rows() * self.tasks.len(),
-            "k_at: K buffer must be n_rows x n_tasks"
-        );
         self.mark_read(t);
         self.plan.k_at(t, k);
     }
@@ -220,11 +215,6 @@ impl Prioritization for LiveSchedule {
     /// # Panics
     /// When `rho.len() != n_tasks` (a caller's sizing bug, not user input).
     fn rho_at(&self, t: f64, rho: &mut [f64]) {
-        assert_eq!(
-            rho.len(),
-            self.tasks.len(),
-            "rho_at: rho buffer must have n_tasks entries"
-        );
         self.mark_read(t);
         self.plan.rho_at(t, rho);
     }

@@ -116,15 +116,31 @@ impl Plan {
     }
 
     /// Writes `K(t)` (length `n_rows * n_tasks`).
+    ///
+    /// # Panics
+    /// When `k.len() != n_rows * n_tasks` (a caller's sizing bug, not user input).
     #[inline]
     pub(crate) fn k_at(&self, t: f64, k: &mut [f64]) {
+        assert_eq!(
+            k.len(),
+            self.pairs.len() * self.n_tasks,
+            "k_at: K buffer must be n_rows x n_tasks"
+        );
         self.k_line.eval(t, k);
     }
 
     /// Writes `rho(t)`, clamped into `[0, 1]` (a ramp between values in `[0, 1]` can leave the
     /// interval by one rounding error).
+    ///
+    /// # Panics
+    /// When `rho.len() != n_tasks` (a caller's sizing bug, not user input).
     #[inline]
     pub(crate) fn rho_at(&self, t: f64, rho: &mut [f64]) {
+        assert_eq!(
+            rho.len(),
+            self.n_tasks,
+            "rho_at: rho buffer must have n_tasks entries"
+        );
         self.rho_line.eval(t, rho);
         for r in rho.iter_mut() {
             *r = r.clamp(0.0, 1.0);
