@@ -8,6 +8,7 @@ use priority::{Event, InsertionForm, LiveSchedule, Prioritization, PriorityError
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor, WarmStart};
 
 use crate::class_k::ClassK;
+use crate::conflict::{Conflict, ConflictDamping, ConflictState, SoftRow};
 use crate::error::{
     all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
     StepError, TargetError,
@@ -24,6 +25,7 @@ pub struct ControllerBuilder<S> {
     names: Vec<String>,
     tasks: Vec<Box<dyn Task<S>>>,
     slack_weight: f64,
+    conflict_damping: ConflictDamping,
     input_weights: Option<Vec<f64>>,
     check_time: f64,
     time_solves: bool,
@@ -37,6 +39,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             names: Vec::new(),
             tasks: Vec::new(),
             slack_weight: 1.0,
+            conflict_damping: ConflictDamping::default(),
             input_weights: None,
             check_time: 0.0,
             time_solves: false,
@@ -61,6 +64,15 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     /// The slack weight `l > 0` of the cost `|u|_W^2 + l |delta|^2`.
     pub fn slack_weight(mut self, l: f64) -> Self {
         self.slack_weight = l;
+        self
+    }
+
+    /// The alignment-dependent slack weight ([`ConflictDamping`]): each slack's weight is
+    /// lowered from `l` towards `floor l` while its task's row turns antiparallel to another soft
+    /// task's, which keeps the command bounded and smooth where two tasks conflict. Default
+    /// [`ConflictDamping::default`]; [`ConflictDamping::off`] keeps `l` everywhere.
+    pub fn conflict_damping(mut self, damping: ConflictDamping) -> Self {
+        self.conflict_damping = damping;
         self
     }
 
@@ -241,7 +253,16 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         }
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
+        let soft_rows: Vec<SoftRow> = (layout.iter())
+            .filter_map(|lay| lay.soft.map(|slack| (lay.rows.clone(), slack)))
+            .flat_map(|(rows, slack)| rows.map(move |row| SoftRow { row, slack }))
+            .collect();
         Ok(Controller {
+            slack_weight: self.slack_weight,
+            damping: self.conflict_damping,
+            conflict: ConflictState::new(n_soft, soft_rows.len()),
+            weight_factor: vec![1.0; n_soft],
+            soft_rows,
             time_solves: self.time_solves,
             system: self.system,
             solver,
@@ -346,6 +367,16 @@ struct WarmHooks<Q> {
 pub struct Controller<S, Q, P> {
     /// Whether `step` measures the solve's wall time.
     time_solves: bool,
+    /// The slack weight `l`.
+    slack_weight: f64,
+    /// The alignment-dependent slack weight rule.
+    damping: ConflictDamping,
+    /// The conflicts of the last step.
+    conflict: ConflictState,
+    /// `l_i / l` per slack at the last step.
+    weight_factor: Vec<f64>,
+    /// Every row of a soft task, with its slack.
+    soft_rows: Vec<SoftRow>,
     /// The prioritization's steady span ([`Prioritization::steady_span`]) at the last time it
     /// was read: while a step's time is in it, `K`, `rho` and the rows of `K` in `G` are left as
     /// they are.
@@ -465,6 +496,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     })?;
             }
         }
+        self.update_slack_weights();
         if let Err(reason) = self.fill_qp() {
             self.fallback(x);
             return Ok(StepInfo {
@@ -625,6 +657,28 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
     }
 
+    /// Finds each soft task's most antiparallel partner and writes the slack weights
+    /// `l_i = l f(s_i)` into the diagonal of `P` ([`ConflictDamping`]).
+    fn update_slack_weights(&mut self) {
+        if self.n_soft < 2 {
+            return;
+        }
+        self.conflict
+            .update(&self.soft_rows, &self.a, self.n_u, &self.rho);
+        let n_z = self.n_u + self.n_soft;
+        // One factor for every slack: the rows of K tie the slacks together (relaxing a task
+        // above by delta costs relaxing those below it by kappa delta), so a conflict anywhere
+        // is eased only if every slack gets cheaper; a common factor also leaves the priorities
+        // exactly as K says (the QP is that of the weight W / f on u).
+        let c = self.conflict.measure.iter().copied().fold(0.0, f64::max);
+        let f = self.damping.factor(1.0 - c);
+        self.weight_factor.fill(f);
+        for s in 0..self.n_soft {
+            let i = self.n_u + s;
+            self.p[i * n_z + i] = 2.0 * self.slack_weight * f;
+        }
+    }
+
     /// Writes `G`, `h`, `lb`, `ub` from the rows. Fails when the safety bounds contradict each other.
     fn fill_qp(&mut self) -> Result<(), FallbackReason> {
         let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
@@ -712,6 +766,21 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         &self.delta
     }
 
+    /// The alignment-dependent slack weight rule in use.
+    pub fn conflict_damping(&self) -> ConflictDamping {
+        self.damping
+    }
+
+    /// Changes the alignment-dependent slack weight rule between steps (the next step uses it).
+    pub fn set_conflict_damping(&mut self, damping: ConflictDamping) {
+        self.damping = damping;
+    }
+
+    /// The slack weight `l` given to the builder.
+    pub fn slack_weight(&self) -> f64 {
+        self.slack_weight
+    }
+
     /// Number of tasks.
     pub fn n_tasks(&self) -> usize {
         self.tasks.len()
@@ -755,6 +824,18 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             h: &self.h[rows.clone()],
             delta: lay.soft.map_or(0.0, |s| self.delta[s]),
             rho: lay.soft.map_or(1.0, |s| self.rho[s]),
+            slack_weight: lay
+                .soft
+                .map_or(0.0, |s| self.slack_weight * self.weight_factor[s]),
+            conflict: lay.soft.and_then(|s| {
+                let other = self.conflict.with[s]?;
+                let task = self.layout.iter().position(|l| l.soft == Some(other))?;
+                Some(Conflict {
+                    with: &self.names[task],
+                    cos: self.conflict.cos[s],
+                    measure: self.conflict.measure[s],
+                })
+            }),
             rows: RowsView {
                 a: &self.a[rows.start * n_u..rows.end * n_u],
                 b: &self.b[rows.clone()],

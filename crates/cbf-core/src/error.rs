@@ -36,6 +36,16 @@ pub enum ConfigError {
         /// The value given.
         value: f64,
     },
+    /// A parameter outside its allowed range (for example a conflict floor above 1).
+    #[error("{what} must be in {range}, got {value}")]
+    OutOfRange {
+        /// Which parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, as text (for example `"(0, 1]"`).
+        range: &'static str,
+    },
     /// An interval whose lower end is not below its upper end.
     #[error("{what}[{index}]: lower end {lower} is not below upper end {upper}")]
     EmptyInterval {

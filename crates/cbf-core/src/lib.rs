@@ -29,6 +29,58 @@
 //! the column of the same name (never by position). At the optimum `delta >= 0` holds without
 //! being imposed.
 //!
+//! # Conflicts and chattering
+//!
+//! Two soft tasks whose rows' `u`-parts turn nearly antiparallel, `a_2 = -c a_1 + e` with `|e|`
+//! small, can both be met only through the small part `e` of `u` off their common direction:
+//! `|u| ~ (b_2 + c b_1) / |e|`. With a dear slack the QP pays that rather than relax, so `u*(x)`
+//! is continuous but nearly discontinuous where the rows align, and a sampled loop slides along
+//! that surface with the command flipping sign every step. Conflicting tracking tasks that come
+//! to rest end exactly there (at rest their rows balance). It is the algorithmic singularity of
+//! task-priority control (Nakamura and Hanafusa 1986; Chiaverini 1997), with `1 / l` in the part
+//! of the damping factor of damped least squares. The rows of `K` make it worse than `l` alone
+//! suggests: relaxing a task by `delta` forces the tasks below it to relax by `kappa delta`, so
+//! the slack of a task high in the stack effectively costs `l (1 + kappa^2)`.
+//!
+//! The cure, on by default ([`ConflictDamping`], [`ControllerBuilder::conflict_damping`]), is a
+//! variable damping that acts only near a conflict. For each soft row, the conflict measure is
+//! how nearly the other soft tasks' rows can cancel it: `1 - d^2`, with `d` the distance from its
+//! unit `u`-part, negated, to the cone of the others' unit `u`-parts (for two rows, `cos^2` of
+//! their angle if they are antiparallel, 0 if not; three rows at 120 degrees, no pair of which is
+//! antiparallel, measure ~1), weighted by the tasks' insertion gains `rho`. With `c` the largest
+//! measure, *every* slack weight becomes `l f(1 - c)`, `f(s) = floor^(1 - s / onset)` below
+//! `onset`, 1 above: one factor for all, because `K` ties the slacks together, and one factor
+//! leaves the priorities as `K` states them (the QP is the one with weight `W / f` on `u`). `f`
+//! is continuous, the safety rows stay hard, `K` is untouched, so feasibility and continuity
+//! under a rotating `K` are kept; per step it costs a few dot products on the soft rows and a
+//! few sweeps of a projected Gauss-Seidel in as many unknowns as soft rows.
+//! [`TaskReport::conflict`] and [`TaskReport::slack_weight`] give each step's conflict and weight;
+//! [`ChatterDetector`] counts the sign reversals of a command's changes.
+//!
+//! Measured on the paper's Panda scenario (`l = 1000`, `kappa = 30`, `rotate`, Euler at 1 kHz)
+//! with a joint posture task and 200 seeded random 6 s schedules of 4 to 7 overlapping insert,
+//! remove and swap events (the `sim` crate's `chatter` test, `cargo test --release -p sim --test
+//! chatter -- --ignored --nocapture`; a run chatters when a joint reverses its change by more
+//! than 0.01 rad/s per step at least 10 times):
+//!
+//! | slack weight                  | runs that chatter | largest `\|u\|`, rad/s | paper run `\|h_p(29.9 s)\|` |
+//! |-------------------------------|-------------------|-------------------------|-----------------------------|
+//! | `l = 1000`, no rule           | 126 / 200         | 92                      | 7.2e-4                      |
+//! | `l = 100`, no rule            | 68                | 50                      | 7.4e-4                      |
+//! | `l = 10`, no rule             | 44                | 26                      | 1.6e-3                      |
+//! | `l = 1`, no rule              | 10                | 5.9                     | 5.7e-3                      |
+//! | rule, floor 1e-2, onset 1     | 48                | 23                      | 1.1e-3                      |
+//! | rule, floor 1e-4, onset 1     | 0                 | 2.43                    | 5.0e-3                      |
+//! | rule, floor 1e-4, onset 0.6 (default) | 0         | 2.37                    | 2.9e-3                      |
+//!
+//! With the default no run exceeds the Panda's velocity limit of any joint (2.175 rad/s joints 1
+//! to 4, 2.61 joints 5 to 7) and the paper run keeps `|h_visual(9.9 s)| = 1.1e-4`. The price is
+//! the accuracy of the higher task while a conflict persists: the paper run's position task,
+//! above the visual one after the swap at 20 s, ends at `|h| = 2.9e-3` instead of 7.2e-4 (both
+//! tasks' rows balance there, so the rule acts at full strength); where no conflict is under
+//! way, `l` is left as it is. An uncured case of the issue is a `cos` near -1 between the active
+//! soft rows in [`TaskReport::conflict`] with a large `|u|`.
+//!
 //! # A live loop
 //!
 //! Between steps a loop may set a tracking task's target ([`Controller::set_target`], with the
@@ -78,7 +130,9 @@
 
 mod barrier;
 mod cbf_task;
+mod chatter;
 mod class_k;
+mod conflict;
 mod controller;
 mod error;
 mod joint_limits;
@@ -92,7 +146,9 @@ mod well_formed;
 
 pub use barrier::{BallSet, Barrier, BoxSet, FixedTarget, FnTarget, Target, TargetFn, Tracking};
 pub use cbf_task::CbfTask;
+pub use chatter::{ChatterDetector, ChatterError};
 pub use class_k::{ClassK, CustomClassK};
+pub use conflict::{Conflict, ConflictDamping};
 pub use controller::{Controller, ControllerBuilder};
 pub use error::{ConfigError, EvalError, SetTargetError, StepError, TargetError};
 pub use joint_limits::JointLimits;

@@ -4,6 +4,7 @@ use std::time::Duration;
 
 use qp_backends::{QpError, QpStatus};
 
+use crate::conflict::Conflict;
 use crate::task::Criticality;
 
 /// Relative tolerance under which a row counts as active (binding) in the diagnostics.
@@ -78,6 +79,14 @@ pub struct TaskReport<'a> {
     pub delta: f64,
     /// Its insertion gain `rho(t)` (1 for safety tasks).
     pub rho: f64,
+    /// The weight `l_i` of its slack in the step's cost, after the conflict rule
+    /// ([`crate::ConflictDamping`]); 0 for safety tasks.
+    pub slack_weight: f64,
+    /// The other soft task whose row is the most antiparallel to this task's at the step, with
+    /// the cosine between the rows' `u`-parts (`None`: no antiparallel row, or a safety task).
+    /// A `cos` near `-1` on a task that is being met through a large command is the conflict
+    /// that makes a command chatter.
+    pub conflict: Option<Conflict<'a>>,
     pub(crate) rows: RowsView<'a>,
 }
 

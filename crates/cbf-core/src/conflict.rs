@@ -1,0 +1,359 @@
+//! Conflicts between soft tasks, and the slack weight that eases off where two of them turn
+//! against each other.
+//!
+//! # The mechanism
+//!
+//! Two soft rows `a_1 . u + delta_1 >= b_1`, `a_2 . u + delta_2 >= b_2` whose `u`-parts turn
+//! nearly antiparallel, `a_2 = -c a_1 + e` with `c > 0` and `|e|` small, can both be met only
+//! through the small part `e` of `u` off their common direction: `|u| ~ (b_2 + c b_1) / |e|`.
+//! With a dear slack (`l` large in `|u|_W^2 + l |delta|^2`) the QP pays that rather than relax,
+//! so the solution `u*(x)` is continuous but nearly discontinuous across the configurations where
+//! the rows align; a sampled loop slides along them and the command flips sign every step
+//! ("chattering"). Conflicting tracking tasks that come to rest end exactly there: at rest their
+//! rows balance, that is, they are antiparallel. This is the algorithmic singularity of
+//! task-priority control (Nakamura and Hanafusa 1986; Chiaverini 1997), and `1 / l` plays the
+//! part of the damping factor `lambda^2` of damped least squares.
+//!
+//! # The cure
+//!
+//! As with damping that only grows near a singularity (Nakamura and Hanafusa's singularity-robust
+//! inverse with a variable damping factor; Chiaverini's damping that is zero away from it), the
+//! controller lowers the weight of a slack only while its task's row is nearly antiparallel to
+//! another soft task's row. For soft rows `r`, `s` of different tasks `i`, `j`, with `u`-parts
+//! `a_r`, `a_s` and insertion gains `rho_i`, `rho_j`:
+//!
+//! ```text
+//! C_rs = rho_i rho_j max(0, -cos theta_rs)^2,     cos theta_rs = a_r . a_s / (|a_r| |a_s|)
+//! s_i  = 1 - max over such pairs of C_rs          (a "sine squared" in [0, 1]; 1: no conflict)
+//! l_i  = l f(s_i),   f(s) = 1 for s >= onset,   f(s) = floor + (1 - floor) s / onset below
+//! ```
+//!
+//! `f` is continuous and piecewise linear, so `l_i` is Lipschitz in the rows and in `rho(t)`,
+//! and the QP's solution stays continuous in `x` and `t`; `rho_i rho_j` makes a task that is not
+//! (or no longer, or only partly) inserted count as much as it acts. Parallel rows (`cos > 0`)
+//! pull the same way and are no conflict. A row whose `u`-part vanishes (a tracking task on its
+//! target) has no direction and counts as no conflict. The safety rows and `K(t)` are not touched:
+//! safety stays hard, the QP stays feasible and `K` well-formed. Only the slack entries of the
+//! QP's diagonal Hessian change, so the cost of a step is a few dot products.
+//!
+//! `floor = 1` turns the rule off (`l_i = l` always).
+
+use crate::error::{check_finite, ConfigError};
+
+/// The alignment-dependent slack weight of the controller (module docs of `conflict`, and the
+/// crate docs' *Conflicts and chattering*): `l_i = l f(s_i)` with `s_i` the "sine squared" of
+/// task `i`'s row against the most antiparallel row of another soft task.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConflictDamping {
+    floor: f64,
+    onset: f64,
+}
+
+impl ConflictDamping {
+    /// The default floor of [`ConflictDamping::default`]: at most a 10,000-fold cheaper slack.
+    pub const DEFAULT_FLOOR: f64 = 1e-4;
+    /// The default onset of [`ConflictDamping::default`].
+    pub const DEFAULT_ONSET: f64 = 0.6;
+
+    /// The rule with `floor` (the smallest factor on `l`, in `(0, 1]`) and `onset` (the value
+    /// of `s = 1 - cos^2` below which the weight is lowered, in `(0, 1]`; `1` lowers it as soon
+    /// as two rows are antiparallel at all, in proportion to `s`).
+    ///
+    /// # Errors
+    /// [`ConfigError::NonFinite`] or [`ConfigError::OutOfRange`] naming `conflict floor` or
+    /// `conflict onset`.
+    pub fn new(floor: f64, onset: f64) -> Result<Self, ConfigError> {
+        for (what, value) in [("conflict floor", floor), ("conflict onset", onset)] {
+            check_finite(what, &[value])?;
+            if !(value > 0.0 && value <= 1.0) {
+                return Err(ConfigError::OutOfRange {
+                    what,
+                    value,
+                    range: "(0, 1]",
+                });
+            }
+        }
+        Ok(Self { floor, onset })
+    }
+
+    /// No damping: every slack keeps the weight `l`.
+    pub const fn off() -> Self {
+        Self {
+            floor: 1.0,
+            onset: 1.0,
+        }
+    }
+
+    /// Whether the rule changes nothing (`floor = 1`).
+    pub fn is_off(&self) -> bool {
+        self.floor >= 1.0
+    }
+
+    /// The smallest factor on `l`.
+    pub fn floor(&self) -> f64 {
+        self.floor
+    }
+
+    /// The `s = 1 - cos^2` below which the weight is lowered.
+    pub fn onset(&self) -> f64 {
+        self.onset
+    }
+
+    /// The factor `f(s)` on `l` for a "sine squared" `s` in `[0, 1]`: 1 for `s >= onset`,
+    /// `floor + (1 - floor) s / onset` below.
+    #[inline]
+    pub fn factor(&self, s: f64) -> f64 {
+        if s >= self.onset {
+            1.0
+        } else {
+            self.floor.powf(1.0 - s.max(0.0) / self.onset)
+        }
+    }
+}
+
+impl Default for ConflictDamping {
+    /// `floor = 1e-4`, `onset = 0.6` (chosen by measurement; see the crate docs).
+    fn default() -> Self {
+        Self {
+            floor: Self::DEFAULT_FLOOR,
+            onset: Self::DEFAULT_ONSET,
+        }
+    }
+}
+
+/// The conflict one soft task is in at the last step ([`crate::TaskReport::conflict`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conflict<'a> {
+    /// The other soft task whose row is the most antiparallel to this task's.
+    pub with: &'a str,
+    /// `cos theta` between the two rows' `u`-parts (`-1`: exactly antiparallel).
+    pub cos: f64,
+    /// The conflict measure `rho_i rho_j max(0, -cos)^2` in `[0, 1]`.
+    pub measure: f64,
+}
+
+/// A soft row the conflict pass looks at.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SoftRow {
+    /// The row in the controller's row buffers.
+    pub(crate) row: usize,
+    /// Its slack.
+    pub(crate) slack: usize,
+}
+
+/// Sweeps of projected Gauss-Seidel in the cone projection (a fixed number, so that the result
+/// is a continuous function of the rows).
+const SWEEPS: usize = 8;
+/// The ridge `w_0` on every cone coefficient: keeps the projection unique and continuous even
+/// when the other rows are themselves dependent.
+const RIDGE: f64 = 1e-3;
+
+/// Per slack, the conflict measure and the main partner: written by [`ConflictState::update`].
+#[derive(Debug, Clone)]
+pub(crate) struct ConflictState {
+    /// `c_i` per slack.
+    pub(crate) measure: Vec<f64>,
+    /// `cos theta` between the slack's row and its main partner's (0 when none).
+    pub(crate) cos: Vec<f64>,
+    /// The main partner's slack per slack.
+    pub(crate) with: Vec<Option<usize>>,
+    /// The soft rows' Gram matrix of unit `u`-parts (scratch, `R x R`).
+    gram: Vec<f64>,
+    /// Whether each soft row has a direction (scratch).
+    live: Vec<bool>,
+    /// Cone coefficients (scratch).
+    mu: Vec<f64>,
+}
+
+impl ConflictState {
+    pub(crate) fn new(n_soft: usize, n_soft_rows: usize) -> Self {
+        Self {
+            measure: vec![0.0; n_soft],
+            cos: vec![0.0; n_soft],
+            with: vec![None; n_soft],
+            gram: vec![0.0; n_soft_rows * n_soft_rows],
+            live: vec![false; n_soft_rows],
+            mu: vec![0.0; n_soft_rows],
+        }
+    }
+
+    /// For every soft row `r` (unit `u`-part `n_r`), the squared distance `d_r^2` from `-n_r` to
+    /// the cone spanned by the other soft tasks' rows, each coefficient `mu_j >= 0` paying the
+    /// ridge `w_j mu_j^2`, `w_j = w_0 + (1 - rho_j) / rho_j` (a task that is not inserted is
+    /// not in the cone):
+    ///
+    /// ```text
+    /// d_r^2 = min over mu >= 0 of |n_r + sum_j mu_j n_j|^2 + sum_j w_j mu_j^2      (in [0, 1])
+    /// ```
+    ///
+    /// `d_r^2 = 0` when the other rows can cancel `n_r` (the rows are positively dependent: no
+    /// `u` makes all of them grow, and the QP meets them only through a huge `u`). For one other
+    /// row it is `1 - cos^2` if the rows are antiparallel (`cos < 0`), 1 if not. The task's
+    /// measure is `c_i = max over its rows of rho_i (1 - d_r^2)`.
+    pub(crate) fn update(&mut self, rows: &[SoftRow], a: &[f64], n_u: usize, rho: &[f64]) {
+        self.measure.fill(0.0);
+        self.cos.fill(0.0);
+        self.with.fill(None);
+        let n = rows.len();
+        let row = |r: usize| &a[r * n_u..(r + 1) * n_u];
+        for k in 0..n {
+            let nk = dot(row(rows[k].row), row(rows[k].row));
+            self.live[k] = nk > f64::MIN_POSITIVE && rho[rows[k].slack] > 0.0;
+            self.gram[k * n + k] = nk;
+        }
+        for k in 0..n {
+            for l in k + 1..n {
+                let c = if self.live[k] && self.live[l] {
+                    let g = dot(row(rows[k].row), row(rows[l].row));
+                    (g / (self.gram[k * n + k] * self.gram[l * n + l]).sqrt()).clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                };
+                self.gram[k * n + l] = c;
+                self.gram[l * n + k] = c;
+            }
+        }
+        for k in 0..n {
+            self.gram[k * n + k] = 1.0;
+        }
+        for r in 0..n {
+            let own = rows[r].slack;
+            if !self.live[r] {
+                continue;
+            }
+            // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g, g_j = n_r . n_j, from mu = 0.
+            self.mu.fill(0.0);
+            let mut value = 0.0; // |n_r + N mu|^2 + mu' W mu - 1
+            for _ in 0..SWEEPS {
+                for j in 0..n {
+                    if j == r || rows[j].slack == own || !self.live[j] {
+                        continue;
+                    }
+                    let rho_j = rho[rows[j].slack].min(1.0);
+                    let w = RIDGE + (1.0 - rho_j) / rho_j;
+                    // Gradient / 2 of the objective along mu_j, without mu_j's own term.
+                    let mut grad = self.gram[r * n + j];
+                    for k in 0..n {
+                        if k != j {
+                            grad += self.gram[j * n + k] * self.mu[k];
+                        }
+                    }
+                    let new = (-grad / (1.0 + w)).max(0.0);
+                    let old = self.mu[j];
+                    // Change of the objective when mu_j goes from old to new.
+                    value += (1.0 + w) * (new * new - old * old) + 2.0 * grad * (new - old);
+                    self.mu[j] = new;
+                }
+            }
+            let measure = rho[own].clamp(0.0, 1.0) * (-value).clamp(0.0, 1.0);
+            if measure > self.measure[own] {
+                self.measure[own] = measure;
+                // The main partner: the row with the largest coefficient.
+                let (mut best, mut best_mu) = (None, 0.0);
+                for (j, &m) in self.mu.iter().enumerate() {
+                    if m > best_mu {
+                        (best, best_mu) = (Some(j), m);
+                    }
+                }
+                if let Some(j) = best {
+                    self.with[own] = Some(rows[j].slack);
+                    self.cos[own] = self.gram[r * n + j];
+                }
+            }
+        }
+    }
+}
+
+#[inline]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn factor_is_continuous_and_bounded() {
+        let d = ConflictDamping::new(0.01, 0.25).unwrap();
+        assert_eq!(d.factor(1.0), 1.0);
+        assert_eq!(d.factor(0.25), 1.0);
+        assert!((d.factor(0.25 - 1e-12) - 1.0).abs() < 1e-9);
+        assert_eq!(d.factor(0.0), 0.01);
+        assert!((d.factor(0.125) - 0.1).abs() < 1e-12);
+        assert!(ConflictDamping::off().is_off());
+        assert_eq!(ConflictDamping::off().factor(0.0), 1.0);
+    }
+
+    #[test]
+    fn bad_parameters_are_refused_by_name() {
+        for (f, o, what) in [
+            (0.0, 1.0, "conflict floor"),
+            (1.5, 1.0, "conflict floor"),
+            (f64::NAN, 1.0, "conflict floor"),
+            (0.1, 0.0, "conflict onset"),
+            (0.1, f64::INFINITY, "conflict onset"),
+        ] {
+            let err = ConflictDamping::new(f, o).unwrap_err();
+            assert!(err.to_string().contains(what), "{err}");
+        }
+    }
+
+    #[test]
+    fn antiparallel_rows_of_different_tasks_conflict_parallel_ones_do_not() {
+        let rows = [
+            SoftRow { row: 0, slack: 0 },
+            SoftRow { row: 1, slack: 1 },
+            SoftRow { row: 2, slack: 2 },
+        ];
+        // Row 1 is -2 x row 0 tilted by a small angle; row 2 is parallel to row 0.
+        let a = [1.0, 0.0, -2.0, 0.2, 3.0, 0.0];
+        let mut st = ConflictState::new(3, 3);
+        st.update(&rows, &a, 2, &[1.0, 1.0, 1.0]);
+        let cos = -2.0 / (4.04_f64).sqrt();
+        // One antiparallel partner: 1 - d^2 = cos^2 / (1 + w_0).
+        assert!((st.cos[0] - cos).abs() < 1e-15);
+        assert!((st.measure[0] - cos * cos / (1.0 + RIDGE)).abs() < 1e-12);
+        assert_eq!(st.with, [Some(1), Some(0), Some(1)]);
+        // Rows 0 and 2 are parallel: each conflicts with row 1 only, by the same amount.
+        assert!((st.measure[2] - st.measure[0]).abs() < 1e-12);
+        // Half-inserted task 1: its own measure halves, the others see it through w = 1.
+        st.update(&rows, &a, 2, &[1.0, 0.5, 1.0]);
+        assert!((st.measure[0] - cos * cos / (2.0 + RIDGE)).abs() < 1e-12);
+        assert!(st.measure[1] <= 0.5 + 1e-12 && st.measure[1] > 0.49);
+        // Not inserted at all: no conflict for anyone with it.
+        st.update(&rows, &a, 2, &[1.0, 0.0, 1.0]);
+        assert_eq!(st.measure, [0.0, 0.0, 0.0]);
+        // A vanishing row: no conflict, no NaN.
+        let a0 = [0.0, 0.0, -2.0, 0.2, 3.0, 0.0];
+        st.update(&rows, &a0, 2, &[1.0, 1.0, 1.0]);
+        assert_eq!(st.measure[0], 0.0);
+        assert!(st.measure[1] > 0.98);
+    }
+
+    /// Three rows 120 degrees apart in a plane: no pair is antiparallel (cos = -1/2), but
+    /// together they cancel, and each one's measure is close to 1.
+    #[test]
+    fn three_rows_that_cancel_together_conflict() {
+        let rows = [
+            SoftRow { row: 0, slack: 0 },
+            SoftRow { row: 1, slack: 1 },
+            SoftRow { row: 2, slack: 2 },
+        ];
+        let (c, s) = (-0.5, 0.75_f64.sqrt());
+        let a = [1.0, 0.0, 0.0, c, s, 0.0, c, -s, 0.0];
+        let mut st = ConflictState::new(3, 3);
+        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0]);
+        for &m in &st.measure {
+            assert!(m > 0.99, "{:?}", st.measure);
+        }
+        // Tilt the third out of the plane: the cancellation is partial.
+        let a = [1.0, 0.0, 0.0, c, s, 0.0, c, -s, 1.0];
+        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0]);
+        assert!(
+            st.measure[0] < 0.9 && st.measure[0] > 0.25,
+            "{:?}",
+            st.measure
+        );
+    }
+}
