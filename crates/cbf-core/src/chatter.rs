@@ -103,10 +103,10 @@ impl ChatterDetector {
                 value: u[index],
             });
         }
-        for j in 0..u.len() {
-            self.max_abs_u[j] = self.max_abs_u[j].max(u[j].abs());
+        for (j, &uj) in u.iter().enumerate() {
+            self.max_abs_u[j] = self.max_abs_u[j].max(uj.abs());
             if self.steps > 0 {
-                let du = u[j] - self.last_u[j];
+                let du = uj - self.last_u[j];
                 let prev = self.last_du[j];
                 if self.steps > 1
                     && du.abs() > self.threshold
@@ -118,7 +118,7 @@ impl ChatterDetector {
                 }
                 self.last_du[j] = du;
             }
-            self.last_u[j] = u[j];
+            self.last_u[j] = uj;
         }
         self.steps += 1;
         Ok(())

@@ -163,6 +163,10 @@ pub(crate) struct ConflictState {
     live: Vec<bool>,
     /// Cone coefficients (scratch).
     mu: Vec<f64>,
+    /// The ridge `w_j` per soft row (scratch).
+    ridge: Vec<f64>,
+    /// The rows that may enter the cone of the current row (scratch).
+    cand: Vec<usize>,
 }
 
 impl ConflictState {
@@ -174,6 +178,8 @@ impl ConflictState {
             gram: vec![0.0; n_soft_rows * n_soft_rows],
             live: vec![false; n_soft_rows],
             mu: vec![0.0; n_soft_rows],
+            ridge: vec![0.0; n_soft_rows],
+            cand: Vec::with_capacity(n_soft_rows),
         }
     }
 
@@ -196,6 +202,12 @@ impl ConflictState {
         self.with.fill(None);
         let n = rows.len();
         let row = |r: usize| &a[r * n_u..(r + 1) * n_u];
+        if let [r0, r1] = rows {
+            if r0.slack != r1.slack {
+                self.update_pair(*r0, *r1, row(r0.row), row(r1.row), rho);
+                return;
+            }
+        }
         for k in 0..n {
             let nk = dot(row(rows[k].row), row(rows[k].row));
             self.live[k] = nk > f64::MIN_POSITIVE && rho[rows[k].slack] > 0.0;
@@ -216,33 +228,53 @@ impl ConflictState {
         for k in 0..n {
             self.gram[k * n + k] = 1.0;
         }
+        for (k, sr) in rows.iter().enumerate() {
+            let rho_k = rho[sr.slack].min(1.0);
+            self.ridge[k] = RIDGE + (1.0 - rho_k) / rho_k;
+        }
         for r in 0..n {
             let own = rows[r].slack;
             if !self.live[r] {
+                continue;
+            }
+            // The live rows of other tasks. If none is at an obtuse angle (every g_j >= 0),
+            // mu = 0 is optimal (every term of the objective is >= 0 for mu >= 0): measure 0.
+            self.cand.clear();
+            let mut obtuse = false;
+            for (j, rj) in rows.iter().enumerate() {
+                if rj.slack != own && self.live[j] {
+                    self.cand.push(j);
+                    obtuse |= self.gram[r * n + j] < 0.0;
+                }
+            }
+            if !obtuse {
                 continue;
             }
             // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g, g_j = n_r . n_j, from mu = 0.
             self.mu.fill(0.0);
             let mut value = 0.0; // |n_r + N mu|^2 + mu' W mu - 1
             for _ in 0..SWEEPS {
-                for j in 0..n {
-                    if j == r || rows[j].slack == own || !self.live[j] {
-                        continue;
-                    }
-                    let rho_j = rho[rows[j].slack].min(1.0);
-                    let w = RIDGE + (1.0 - rho_j) / rho_j;
-                    // Gradient / 2 of the objective along mu_j, without mu_j's own term.
+                let mut changed = false;
+                for &j in &self.cand {
                     let mut grad = self.gram[r * n + j];
-                    for k in 0..n {
+                    for &k in &self.cand {
                         if k != j {
                             grad += self.gram[j * n + k] * self.mu[k];
                         }
                     }
-                    let new = (-grad / (1.0 + w)).max(0.0);
+                    let d = 1.0 + self.ridge[j];
+                    let new = (-grad / d).max(0.0);
                     let old = self.mu[j];
-                    // Change of the objective when mu_j goes from old to new.
-                    value += (1.0 + w) * (new * new - old * old) + 2.0 * grad * (new - old);
-                    self.mu[j] = new;
+                    if new != old {
+                        // Change of the objective when mu_j goes from old to new.
+                        value += d * (new * new - old * old) + 2.0 * grad * (new - old);
+                        self.mu[j] = new;
+                        changed = true;
+                    }
+                }
+                // A sweep that changes nothing is a fixed point: the next ones would too.
+                if !changed || self.cand.len() == 1 {
+                    break;
                 }
             }
             let measure = rho[own].clamp(0.0, 1.0) * (-value).clamp(0.0, 1.0);
@@ -250,9 +282,9 @@ impl ConflictState {
                 self.measure[own] = measure;
                 // The main partner: the row with the largest coefficient.
                 let (mut best, mut best_mu) = (None, 0.0);
-                for (j, &m) in self.mu.iter().enumerate() {
-                    if m > best_mu {
-                        (best, best_mu) = (Some(j), m);
+                for &j in &self.cand {
+                    if self.mu[j] > best_mu {
+                        (best, best_mu) = (Some(j), self.mu[j]);
                     }
                 }
                 if let Some(j) = best {
@@ -262,6 +294,44 @@ impl ConflictState {
             }
         }
     }
+}
+
+impl ConflictState {
+    /// [`ConflictState::update`] for exactly two soft rows of different tasks, in closed form:
+    /// with one candidate the cone projection gives `1 - d_0^2 = cos^2 / (1 + w_1)` for an
+    /// obtuse angle (0 otherwise), and likewise for row 1.
+    fn update_pair(&mut self, r0: SoftRow, r1: SoftRow, a0: &[f64], a1: &[f64], rho: &[f64]) {
+        let (rho0, rho1) = (rho[r0.slack], rho[r1.slack]);
+        if !(rho0 > 0.0 && rho1 > 0.0) {
+            return;
+        }
+        let (n0, n1, g) = dot3(a0, a1);
+        let denom = n0 * n1;
+        if !(n0 > f64::MIN_POSITIVE && n1 > f64::MIN_POSITIVE && g < 0.0 && denom.is_finite()) {
+            return;
+        }
+        let cos2 = (g * g / denom).min(1.0);
+        let (rho0, rho1) = (rho0.min(1.0), rho1.min(1.0));
+        let (w0, w1) = (RIDGE + (1.0 - rho0) / rho0, RIDGE + (1.0 - rho1) / rho1);
+        let cos = -cos2.sqrt();
+        for (own, other, rho_own, w_other) in [(r0, r1, rho0, w1), (r1, r0, rho1, w0)] {
+            self.measure[own.slack] = rho_own * (cos2 / (1.0 + w_other)).min(1.0);
+            self.cos[own.slack] = cos;
+            self.with[own.slack] = Some(other.slack);
+        }
+    }
+}
+
+/// `(|x|^2, |y|^2, x . y)` in one pass.
+#[inline]
+fn dot3(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
+    let (mut xx, mut yy, mut xy) = (0.0, 0.0, 0.0);
+    for (&a, &b) in x.iter().zip(y) {
+        xx += a * a;
+        yy += b * b;
+        xy += a * b;
+    }
+    (xx, yy, xy)
 }
 
 #[inline]
@@ -329,6 +399,32 @@ mod tests {
         st.update(&rows, &a0, 2, &[1.0, 1.0, 1.0]);
         assert_eq!(st.measure[0], 0.0);
         assert!(st.measure[1] > 0.98);
+    }
+
+    /// The closed form for two rows agrees with the general cone projection (the same two rows
+    /// with a third, not inserted, row that takes the general path).
+    #[test]
+    fn the_pair_shortcut_matches_the_general_projection() {
+        let two = [SoftRow { row: 0, slack: 0 }, SoftRow { row: 1, slack: 1 }];
+        let three = [two[0], two[1], SoftRow { row: 2, slack: 2 }];
+        for (a, rho) in [
+            ([1.0, 0.2, -0.7, -2.0, 0.1, 0.3, 0.5, 0.5, 0.5], [1.0, 0.7]),
+            ([0.3, -1.0, 0.0, 0.1, 2.0, -0.4, 0.0, 1.0, 0.0], [0.2, 1.0]),
+            ([1.0, 0.0, 0.0, 0.5, 0.5, 0.0, 1.0, 1.0, 1.0], [1.0, 1.0]),
+        ] {
+            let mut fast = ConflictState::new(2, 2);
+            fast.update(&two, &a[..6], 3, &rho);
+            let mut general = ConflictState::new(3, 3);
+            general.update(&three, &a, 3, &[rho[0], rho[1], 0.0]);
+            for s in 0..2 {
+                assert!(
+                    (fast.measure[s] - general.measure[s]).abs() < 1e-14,
+                    "{a:?}"
+                );
+                assert!((fast.cos[s] - general.cos[s]).abs() < 1e-14);
+                assert_eq!(fast.with[s], general.with[s]);
+            }
+        }
     }
 
     /// Three rows 120 degrees apart in a plane: no pair is antiparallel (cos = -1/2), but

@@ -262,6 +262,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             damping: self.conflict_damping,
             conflict: ConflictState::new(n_soft, soft_rows.len()),
             weight_factor: vec![1.0; n_soft],
+            u_scale: 1.0,
             soft_rows,
             time_solves: self.time_solves,
             system: self.system,
@@ -375,6 +376,9 @@ pub struct Controller<S, Q, P> {
     conflict: ConflictState,
     /// `l_i / l` per slack at the last step.
     weight_factor: Vec<f64>,
+    /// `sqrt(f)`, `f` the common factor on the slack weights: the QP's first `n_u` variables are
+    /// `v = u / sqrt(f)` (see [`Controller::update_slack_weights`]).
+    u_scale: f64,
     /// Every row of a soft task, with its slack.
     soft_rows: Vec<SoftRow>,
     /// The prioritization's steady span ([`Prioritization::steady_span`]) at the last time it
@@ -513,7 +517,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 if info.status == QpStatus::Optimal
                     && first_non_finite(&self.solution.x).is_none() =>
             {
-                self.u.copy_from_slice(&self.solution.x[..self.n_u]);
+                let scale = self.u_scale;
+                for (u, &v) in self.u.iter_mut().zip(&self.solution.x[..self.n_u]) {
+                    *u = scale * v;
+                }
                 self.delta.copy_from_slice(&self.solution.x[self.n_u..]);
                 self.warm_valid = true;
                 (StepOutcome::Solved, info.iterations)
@@ -657,26 +664,32 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
     }
 
-    /// Finds each soft task's most antiparallel partner and writes the slack weights
-    /// `l_i = l f(s_i)` into the diagonal of `P` ([`ConflictDamping`]).
+    /// Measures the conflicts of the soft rows and sets the common factor `f` on the slack
+    /// weights ([`ConflictDamping`]).
+    ///
+    /// The cost `|u|_W^2 + l f |delta|^2` is not written into `P`: with `u = sqrt(f) v` it is
+    /// `f (|v|_W^2 + l |delta|^2)`, the same `P` as without the rule, and the rows' `u`-parts
+    /// (and the bounds' coefficients) are scaled by `sqrt(f)` instead. So `P` and the rows of
+    /// `K` stay bit-identical from step to step (the backend keeps its factorisation and warm
+    /// start), and the scaling folds into the factor every row is written with anyway.
     fn update_slack_weights(&mut self) {
         if self.n_soft < 2 {
             return;
         }
         self.conflict
             .update(&self.soft_rows, &self.a, self.n_u, &self.rho);
-        let n_z = self.n_u + self.n_soft;
         // One factor for every slack: the rows of K tie the slacks together (relaxing a task
         // above by delta costs relaxing those below it by kappa delta), so a conflict anywhere
         // is eased only if every slack gets cheaper; a common factor also leaves the priorities
         // exactly as K says (the QP is that of the weight W / f on u).
         let c = self.conflict.measure.iter().copied().fold(0.0, f64::max);
-        let f = self.damping.factor(1.0 - c);
+        let f = if c > 0.0 {
+            self.damping.factor(1.0 - c)
+        } else {
+            1.0
+        };
         self.weight_factor.fill(f);
-        for s in 0..self.n_soft {
-            let i = self.n_u + s;
-            self.p[i * n_z + i] = 2.0 * self.slack_weight * f;
-        }
+        self.u_scale = f.sqrt();
     }
 
     /// Writes `G`, `h`, `lb`, `ub` from the rows. Fails when the safety bounds contradict each other.
@@ -691,6 +704,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             .zip(&mut self.h_qp)
         {
             let (rho, scale) = row_gains(&self.rho, soft, inert);
+            let scale = scale * self.u_scale;
             for (gz, &a) in g[..n_u].iter_mut().zip(&self.a[r * n_u..(r + 1) * n_u]) {
                 *gz = -scale * a;
             }
@@ -707,7 +721,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.lb[..n_u].fill(f64::NEG_INFINITY);
         self.ub[..n_u].fill(f64::INFINITY);
         for &(r, j) in &self.bound_rows {
-            let (c, b) = (self.a[r * n_u + j], self.b[r]);
+            let (c, b) = (self.a[r * n_u + j] * self.u_scale, self.b[r]);
             if c > 0.0 {
                 self.lb[j] = self.lb[j].max(b / c);
             } else if c < 0.0 {
@@ -852,7 +866,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         (0..self.tasks.len()).map(|i| self.report(i).expect("index in range"))
     }
 
-    /// The QP assembled at the last step (for logging, or to hand to another backend).
+    /// The QP assembled at the last step (for logging, or to hand to another backend). Its first
+    /// `n_u` variables are `v = u / sqrt(f)`, `f` the conflict rule's factor on the slack
+    /// weights at that step ([`TaskReport::slack_weight`] `/ l`; `v = u` when `f = 1`), then
+    /// the slacks.
     pub fn last_qp(&self) -> QpRef<'_> {
         let n_z = self.n_u + self.n_soft;
         let m = self.n_dense + self.n_k;
@@ -869,7 +886,8 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
     }
 
-    /// The backend's raw solution of the last solve (`x = (u, delta)`, multipliers, active set).
+    /// The backend's raw solution of the last solve (`x = (v, delta)`, `v = u / sqrt(f)` as in
+    /// [`Controller::last_qp`]; multipliers, active set).
     pub fn last_solution(&self) -> &QpSolution {
         &self.solution
     }

@@ -69,7 +69,7 @@
 //! | `l = 100`, no rule            | 68                | 50                      | 7.4e-4                      |
 //! | `l = 10`, no rule             | 44                | 26                      | 1.6e-3                      |
 //! | `l = 1`, no rule              | 10                | 5.9                     | 5.7e-3                      |
-//! | rule, floor 1e-2, onset 1     | 48                | 23                      | 1.1e-3                      |
+//! | rule, floor 1e-2, onset 1     | 48                | 25                      | 1.1e-3                      |
 //! | rule, floor 1e-4, onset 1     | 0                 | 2.43                    | 5.0e-3                      |
 //! | rule, floor 1e-4, onset 0.6 (default) | 0         | 2.37                    | 2.9e-3                      |
 //!

@@ -15,10 +15,10 @@
 //! | `l = 100`, no rule                    | 68        | 50          | 7.4e-4          |
 //! | `l = 10`, no rule                     | 44        | 26          | 1.6e-3          |
 //! | `l = 1`, no rule                      | 10        | 5.9         | 5.7e-3          |
-//! | rule, floor 1e-2, onset 1             | 48        | 23          | 1.1e-3          |
-//! | rule, floor 1e-3, onset 1             | 17        | 10          | 2.4e-3          |
+//! | rule, floor 1e-2, onset 1             | 48        | 25          | 1.1e-3          |
+//! | rule, floor 1e-3, onset 1             | 17        | 9.9         | 2.4e-3          |
 //! | rule, floor 1e-4, onset 1             | 0         | 2.43        | 5.0e-3          |
-//! | rule, floor 1e-4, onset 0.5           | 1         | 6.9         | 2.3e-3          |
+//! | rule, floor 1e-4, onset 0.5           | 1         | 6.8         | 2.3e-3          |
 //! | rule, floor 1e-4, onset 0.7           | 0         | 2.39        | 3.4e-3          |
 //! | rule, floor 1e-4, onset 0.6 (default) | 0         | 2.37        | 2.9e-3          |
 
