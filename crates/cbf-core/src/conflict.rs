@@ -18,31 +18,39 @@
 //!
 //! As with damping that only grows near a singularity (Nakamura and Hanafusa's singularity-robust
 //! inverse with a variable damping factor; Chiaverini's damping that is zero away from it), the
-//! controller lowers the weight of a slack only while its task's row is nearly antiparallel to
-//! another soft task's row. For soft rows `r`, `s` of different tasks `i`, `j`, with `u`-parts
-//! `a_r`, `a_s` and insertion gains `rho_i`, `rho_j`:
+//! controller lowers the slack weight only while soft rows turn against each other. For a soft
+//! row `r` of task `i` with unit `u`-part `n_r`, the conflict measure is `rho_i (1 - d_r^2)`:
 //!
 //! ```text
-//! C_rs = rho_i rho_j max(0, -cos theta_rs)^2,     cos theta_rs = a_r . a_s / (|a_r| |a_s|)
-//! s_i  = 1 - max over such pairs of C_rs          (a "sine squared" in [0, 1]; 1: no conflict)
-//! l_i  = l f(s_i),   f(s) = 1 for s >= onset,   f(s) = floor + (1 - floor) s / onset below
+//! d_r^2 = min over mu >= 0 of |n_r + sum_j mu_j n_j|^2 + sum_j w_j mu_j^2,   w_j = w_0 + (1 - rho_j) / rho_j
 //! ```
 //!
-//! `f` is continuous and piecewise linear, so `l_i` is Lipschitz in the rows and in `rho(t)`,
-//! and the QP's solution stays continuous in `x` and `t`; `rho_i rho_j` makes a task that is not
-//! (or no longer, or only partly) inserted count as much as it acts. Parallel rows (`cos > 0`)
-//! pull the same way and are no conflict. A row whose `u`-part vanishes (a tracking task on its
-//! target) has no direction and counts as no conflict. The safety rows and `K(t)` are not touched:
-//! safety stays hard, the QP stays feasible and `K` well-formed. Only the slack entries of the
-//! QP's diagonal Hessian change, so the cost of a step is a few dot products.
+//! over the rows `j` of the other soft tasks: how nearly they can cancel row `r` (for one other
+//! row, `1 - d^2 = cos^2 / (1 + w)` if the two are antiparallel, 0 if not). The ridge `w_0 =
+//! 1e-3` keeps the projection unique (so continuous in the rows) and `w_j` fades a task that is
+//! not, or only partly, inserted out of the cone. With `c` the largest measure over all soft
+//! rows, every slack weight becomes
 //!
-//! `floor = 1` turns the rule off (`l_i = l` always).
+//! ```text
+//! l f(1 - c),    f(s) = floor^(1 - s / onset) for s < onset,  1 for s >= onset
+//! ```
+//!
+//! one factor for all slacks, because the rows of `K` tie them together (relaxing a task by
+//! `delta` forces the tasks below it to relax by `kappa delta`, so cheapening one slack alone
+//! does not ease a conflict of a task high in the stack), and one factor keeps the priorities
+//! exactly as `K` states them. `f` is continuous, so the QP's solution stays continuous in `x`
+//! and `t`; the safety rows stay hard and `K` is untouched, so the QP stays feasible. The factor
+//! is applied by scaling `u = sqrt(f) v` (cost `f (|v|_W^2 + l |delta|^2)`), so the QP's Hessian
+//! and the rows of `K` do not change from step to step. Two soft rows take a closed form; more
+//! take a fixed number of projected Gauss-Seidel sweeps (a continuous map of the rows).
+//!
+//! `floor = 1` turns the rule off.
 
 use crate::error::{check_finite, ConfigError};
 
-/// The alignment-dependent slack weight of the controller (module docs of `conflict`, and the
-/// crate docs' *Conflicts and chattering*): `l_i = l f(s_i)` with `s_i` the "sine squared" of
-/// task `i`'s row against the most antiparallel row of another soft task.
+/// The alignment-dependent slack weight of the controller (the crate docs' *Conflicts and
+/// chattering*): every slack weight is `l f(1 - c)`, `c` in `[0, 1]` the largest conflict
+/// measure of the soft rows, `f(s) = floor^(1 - s / onset)` below `onset`, 1 above.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConflictDamping {
     floor: f64,
@@ -50,14 +58,14 @@ pub struct ConflictDamping {
 }
 
 impl ConflictDamping {
-    /// The default floor of [`ConflictDamping::default`]: at most a 10,000-fold cheaper slack.
-    pub const DEFAULT_FLOOR: f64 = 1e-4;
-    /// The default onset of [`ConflictDamping::default`].
-    pub const DEFAULT_ONSET: f64 = 0.6;
+    /// The floor of [`ConflictDamping::recommended`]: at most a 10,000-fold cheaper slack.
+    pub const RECOMMENDED_FLOOR: f64 = 1e-4;
+    /// The onset of [`ConflictDamping::recommended`].
+    pub const RECOMMENDED_ONSET: f64 = 0.6;
 
     /// The rule with `floor` (the smallest factor on `l`, in `(0, 1]`) and `onset` (the value
-    /// of `s = 1 - cos^2` below which the weight is lowered, in `(0, 1]`; `1` lowers it as soon
-    /// as two rows are antiparallel at all, in proportion to `s`).
+    /// of `s = 1 - c` below which the weight is lowered, in `(0, 1]`; for two rows `s` is
+    /// about `1 - cos^2` of their angle when they are antiparallel).
     ///
     /// # Errors
     /// [`ConfigError::NonFinite`] or [`ConfigError::OutOfRange`] naming `conflict floor` or
@@ -76,7 +84,16 @@ impl ConflictDamping {
         Ok(Self { floor, onset })
     }
 
-    /// No damping: every slack keeps the weight `l`.
+    /// `floor = 1e-4`, `onset = 0.6`: the best of the measured candidates (crate docs,
+    /// *Conflicts and chattering*).
+    pub const fn recommended() -> Self {
+        Self {
+            floor: Self::RECOMMENDED_FLOOR,
+            onset: Self::RECOMMENDED_ONSET,
+        }
+    }
+
+    /// No damping: every slack keeps the weight `l` (the builder's default).
     pub const fn off() -> Self {
         Self {
             floor: 1.0,
@@ -94,29 +111,19 @@ impl ConflictDamping {
         self.floor
     }
 
-    /// The `s = 1 - cos^2` below which the weight is lowered.
+    /// The `s = 1 - c` below which the weight is lowered.
     pub fn onset(&self) -> f64 {
         self.onset
     }
 
-    /// The factor `f(s)` on `l` for a "sine squared" `s` in `[0, 1]`: 1 for `s >= onset`,
-    /// `floor + (1 - floor) s / onset` below.
+    /// The factor `f(s)` on `l` for `s = 1 - c` in `[0, 1]`: 1 for `s >= onset`,
+    /// `floor^(1 - s / onset)` below (log-linear: continuous, `floor` at `s = 0`).
     #[inline]
     pub fn factor(&self, s: f64) -> f64 {
         if s >= self.onset {
             1.0
         } else {
             self.floor.powf(1.0 - s.max(0.0) / self.onset)
-        }
-    }
-}
-
-impl Default for ConflictDamping {
-    /// `floor = 1e-4`, `onset = 0.6` (chosen by measurement; see the crate docs).
-    fn default() -> Self {
-        Self {
-            floor: Self::DEFAULT_FLOOR,
-            onset: Self::DEFAULT_ONSET,
         }
     }
 }

@@ -39,7 +39,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             names: Vec::new(),
             tasks: Vec::new(),
             slack_weight: 1.0,
-            conflict_damping: ConflictDamping::default(),
+            conflict_damping: ConflictDamping::off(),
             input_weights: None,
             check_time: 0.0,
             time_solves: false,
@@ -67,10 +67,12 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         self
     }
 
-    /// The alignment-dependent slack weight ([`ConflictDamping`]): each slack's weight is
-    /// lowered from `l` towards `floor l` while its task's row turns antiparallel to another soft
-    /// task's, which keeps the command bounded and smooth where two tasks conflict. Default
-    /// [`ConflictDamping::default`]; [`ConflictDamping::off`] keeps `l` everywhere.
+    /// The alignment-dependent slack weight ([`ConflictDamping`]): every slack's weight is
+    /// lowered from `l` towards `floor l` while soft rows turn against each other (one nearly
+    /// cancelled by the others), which keeps the command bounded and smooth where tasks
+    /// conflict. Default [`ConflictDamping::off`] (`l` everywhere);
+    /// [`ConflictDamping::recommended`] (`floor = 1e-4`, `onset = 0.6`) is the measured cure.
+    /// A scenario key for it could read `conflict_damping = { floor = 1e-4, onset = 0.6 }`.
     pub fn conflict_damping(mut self, damping: ConflictDamping) -> Self {
         self.conflict_damping = damping;
         self

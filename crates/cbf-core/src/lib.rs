@@ -42,8 +42,9 @@
 //! suggests: relaxing a task by `delta` forces the tasks below it to relax by `kappa delta`, so
 //! the slack of a task high in the stack effectively costs `l (1 + kappa^2)`.
 //!
-//! The cure, on by default ([`ConflictDamping`], [`ControllerBuilder::conflict_damping`]), is a
-//! variable damping that acts only near a conflict. For each soft row, the conflict measure is
+//! The cure ([`ConflictDamping::recommended`], set with
+//! [`ControllerBuilder::conflict_damping`]; off by default, see below) is a variable damping that
+//! acts only near a conflict. For each soft row, the conflict measure is
 //! how nearly the other soft tasks' rows can cancel it: `1 - d^2`, with `d` the distance from its
 //! unit `u`-part, negated, to the cone of the others' unit `u`-parts (for two rows, `cos^2` of
 //! their angle if they are antiparallel, 0 if not; three rows at 120 degrees, no pair of which is
@@ -71,14 +72,17 @@
 //! | `l = 1`, no rule              | 10                | 5.9                     | 5.7e-3                      |
 //! | rule, floor 1e-2, onset 1     | 48                | 25                      | 1.1e-3                      |
 //! | rule, floor 1e-4, onset 1     | 0                 | 2.43                    | 5.0e-3                      |
-//! | rule, floor 1e-4, onset 0.6 (default) | 0         | 2.37                    | 2.9e-3                      |
+//! | rule, floor 1e-4, onset 0.6 (recommended) | 0 | 2.37                  | 2.9e-3                      |
 //!
-//! With the default no run exceeds the Panda's velocity limit of any joint (2.175 rad/s joints 1
+//! With the recommended rule no run exceeds the Panda's velocity limit of any joint (2.175 rad/s joints 1
 //! to 4, 2.61 joints 5 to 7) and the paper run keeps `|h_visual(9.9 s)| = 1.1e-4`. The price is
 //! the accuracy of the higher task while a conflict persists: the paper run's position task,
 //! above the visual one after the swap at 20 s, ends at `|h| = 2.9e-3` instead of 7.2e-4 (both
-//! tasks' rows balance there, so the rule acts at full strength); where no conflict is under
-//! way, `l` is left as it is. An uncured case of the issue is a `cos` near -1 between the active
+//! tasks' rows balance there, so the rule acts at full strength), and before the swap the
+//! visual task, on top, ends the 10 to 20 s conflict at `|h_visual(19.9 s)| = 1.9e-3` instead of
+//! 1.6e-4, which breaks the paper run's property "the higher task stays met" (`|h| < 1e-3`).
+//! That is why the rule is not the default yet; where no conflict is under way, `l` is left as
+//! it is. An uncured case of the issue is a `cos` near -1 between the active
 //! soft rows in [`TaskReport::conflict`] with a large `|u|`.
 //!
 //! # A live loop

@@ -101,11 +101,10 @@ fn controller(
         continues,
         calls: Rc::clone(&calls),
     };
-    let mut ctl = ball_and_three_targets(ConstPriority::read_from(&fixed), settings);
-    // The conflict rule off: with it, the three antiparallel targets' run is smooth enough that
-    // no warm-started solve changes its working set, and the hand-back would go untested.
-    ctl.set_conflict_damping(cbf_core::ConflictDamping::off());
-    (ctl, calls)
+    (
+        ball_and_three_targets(ConstPriority::read_from(&fixed), settings),
+        calls,
+    )
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! Chattering in conflicts (issue 15): the paper's Panda scenario plus a joint posture task, with
 //! random schedules of insert / remove / swap events whose transitions overlap. Where two soft
 //! tasks' rows turn antiparallel, a dear slack (`l = 1000`) used to make the command flip sign
-//! every step; the controller's default alignment-dependent slack weight
-//! ([`cbf_core::ConflictDamping`]) keeps it smooth and within the Panda's velocity limits.
+//! every step; the controller's alignment-dependent slack weight
+//! ([`cbf_core::ConflictDamping::recommended`], not yet the default) keeps it smooth and within
+//! the Panda's velocity limits.
 //!
 //! The comparison table of the candidate cures over 200 schedules:
 //! `cargo test --release -p sim --test chatter -- --ignored --nocapture` (set
@@ -20,7 +21,7 @@
 //! | rule, floor 1e-4, onset 1             | 0         | 2.43        | 5.0e-3          |
 //! | rule, floor 1e-4, onset 0.5           | 1         | 6.8         | 2.3e-3          |
 //! | rule, floor 1e-4, onset 0.7           | 0         | 2.39        | 3.4e-3          |
-//! | rule, floor 1e-4, onset 0.6 (default) | 0         | 2.37        | 2.9e-3          |
+//! | rule, floor 1e-4, onset 0.6 (recommended) | 0         | 2.37        | 2.9e-3          |
 
 #![allow(clippy::print_stdout)] // the ignored test prints its table
 
@@ -31,7 +32,7 @@ use sim::build::build;
 use sim::scenario::{
     default_scenario, Event, EventAction, ProfileSpec, Scenario, Target, TaskDef, TaskParams,
 };
-use sim::simulate::{run_scenario, NoObserver, RunOptions};
+use sim::simulate::RunOptions;
 
 /// The Panda's joint velocity limits, rad/s.
 const PANDA_QDOT_MAX: [f64; 7] = [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61];
@@ -323,7 +324,7 @@ fn assert_smooth(name: &str, out: &Outcome) {
 
 #[test]
 fn case_a_does_not_chatter_and_the_uncured_loop_does() {
-    let cured = run(&case_a(), ConflictDamping::default());
+    let cured = run(&case_a(), ConflictDamping::recommended());
     assert_smooth("case A", &cured);
     // The detector sees the issue's chattering without the cure (it is a real test of both).
     let raw = run(&case_a(), ConflictDamping::off());
@@ -334,7 +335,7 @@ fn case_a_does_not_chatter_and_the_uncured_loop_does() {
 
 #[test]
 fn case_b_does_not_chatter_and_the_uncured_loop_does() {
-    let cured = run(&case_b(), ConflictDamping::default());
+    let cured = run(&case_b(), ConflictDamping::recommended());
     assert_smooth("case B", &cured);
     let raw = run(&case_b(), ConflictDamping::off());
     assert!(
@@ -348,26 +349,29 @@ fn case_b_does_not_chatter_and_the_uncured_loop_does() {
 #[test]
 fn random_schedules_do_not_chatter() {
     for seed in 0..12 {
-        let out = run(&random_schedule(seed), ConflictDamping::default());
+        let out = run(&random_schedule(seed), ConflictDamping::recommended());
         assert_smooth(&format!("schedule {seed}"), &out);
     }
 }
 
 /// `|h_visual(9.9 s)|` and `|h_position(29.9 s)|` of the paper's run with slack weight `l` and
 /// the conflict rule `damping` (explicit Euler, as the scenario).
-fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64) {
+fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64) {
     let mut s = default_scenario().load().expect("loads");
     s.l = l;
     let mut built = build(&s, &RunOptions::default()).expect("builds");
     let ctl = &mut built.controller;
     ctl.set_conflict_damping(damping);
     let mut q = s.q0.clone();
-    let (mut hv, mut hp) = (f64::NAN, f64::NAN);
+    let (mut hv, mut hp, mut hv19) = (f64::NAN, f64::NAN, f64::NAN);
     for k in 0..s.steps {
         let t = k as f64 * s.dt;
         assert!(ctl.step(&q, t).expect("steps").is_solved());
         if k == 9900 {
             hv = ctl.report(VISUAL).unwrap().h_min().abs();
+        }
+        if k == 19900 {
+            hv19 = ctl.report(VISUAL).unwrap().h_min().abs();
         }
         if k == 29900 {
             hp = ctl.report(POSITION).unwrap().h_min().abs();
@@ -376,26 +380,21 @@ fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64) {
             *qj += s.dt * uj;
         }
     }
-    (hv, hp)
+    (hv, hp, hv19)
 }
 
-/// The paper's run itself keeps its accuracy with the default conflict rule.
+/// The paper's run keeps the accuracy the issue asks for under the recommended rule:
+/// `|h_visual(9.9 s)| <= 1e-3` and `|h_position(29.9 s)| <= 3e-3`. (Its property that the
+/// visual task, on top from 10 to 20 s, stays within 1e-3 does not hold: 1.9e-3 at 19.9 s.)
 #[test]
 fn paper_run_keeps_its_accuracy() {
-    let s = default_scenario().load().expect("loads");
-    let out = run_scenario(&s, &RunOptions::default(), &mut NoObserver).expect("runs");
-    let at = |t: f64, task: usize| out.trace.h((t / s.dt).round() as usize)[task].abs();
-    assert!(
-        at(9.9, VISUAL) <= 1e-3,
-        "|h_visual(9.9 s)| = {}",
-        at(9.9, VISUAL)
-    );
-    assert!(
-        at(29.9, POSITION) <= 3e-3,
-        "|h_position(29.9 s)| = {}",
-        at(29.9, POSITION)
-    );
-    assert_eq!(out.summary.franka_limits_ok, Some(true));
+    let (hv, hp, hv19) = paper_accuracy(1000.0, ConflictDamping::recommended());
+    assert!(hv <= 1e-3, "|h_visual(9.9 s)| = {hv}");
+    assert!(hp <= 3e-3, "|h_position(29.9 s)| = {hp}");
+    assert!(hv19 < 3e-3, "|h_visual(19.9 s)| = {hv19}");
+    // Without the rule (the builder's default) the run is the paper run as it was.
+    let (hv, hp, hv19) = paper_accuracy(1000.0, ConflictDamping::off());
+    assert!(hv <= 2e-4 && hp <= 1e-3 && hv19 <= 1e-3, "{hv} {hp} {hv19}");
 }
 
 /// The comparison of the candidate cures on the same 200 schedules (and cases A and B).
@@ -418,13 +417,13 @@ fn compare_candidates() {
         ("floor 1e-4 onset .5".into(), 1000.0, d(1e-4, 0.5)),
         ("floor 1e-4 onset .7".into(), 1000.0, d(1e-4, 0.7)),
         (
-            "floor 1e-4 onset .6 (default)".into(),
+            "floor 1e-4 onset .6 (recommended)".into(),
             1000.0,
-            ConflictDamping::default(),
+            ConflictDamping::recommended(),
         ),
     ];
     println!(
-        "| candidate | chattering runs / {n} | max reversals | runs over Panda limits | largest |u| rad/s | A: rev, max|u| | B: rev, max|u| | top |h| median | top |h| max | paper |h_v(9.9)|, |h_p(29.9)| | step us |"
+        "| candidate | chattering runs / {n} | max reversals | runs over Panda limits | largest |u| rad/s | A: rev, max|u| | B: rev, max|u| | top |h| median | top |h| max | paper |h_v(9.9)|, |h_v(19.9)|, |h_p(29.9)| | step us |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, l, damping) in candidates {
@@ -448,11 +447,11 @@ fn compare_candidates() {
             tops.push(out.top_h);
         }
         tops.sort_by(f64::total_cmp);
-        let (hv, hp) = paper_accuracy(l, damping);
+        let (hv, hp, hv19) = paper_accuracy(l, damping);
         let a = run(&with_l(case_a()), damping);
         let b = run(&with_l(case_b()), damping);
         println!(
-            "| {name} | {chatter} | {max_rev} | {over} | {max_u:.3} | {}, {:.3} | {}, {:.3} | {:.2e} | {:.2e} | {hv:.2e}, {hp:.2e} | {:.2} |",
+            "| {name} | {chatter} | {max_rev} | {over} | {max_u:.3} | {}, {:.3} | {}, {:.3} | {:.2e} | {:.2e} | {hv:.2e}, {hv19:.2e}, {hp:.2e} | {:.2} |",
             a.reversals,
             a.max_u,
             b.reversals,
