@@ -8,6 +8,7 @@ use priority::{Event, InsertionForm, LiveSchedule, Prioritization, PriorityError
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor};
 
 use crate::class_k::ClassK;
+use crate::conflict::{Conflict, ConflictDamping, ConflictState, SoftRow};
 use crate::error::{
     all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
     StepError, TargetError,
@@ -24,6 +25,7 @@ pub struct ControllerBuilder<S> {
     names: Vec<String>,
     tasks: Vec<Box<dyn Task<S>>>,
     slack_weight: f64,
+    conflict_damping: ConflictDamping,
     input_weights: Option<Vec<f64>>,
     check_time: f64,
     time_solves: bool,
@@ -38,6 +40,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             names: Vec::new(),
             tasks: Vec::new(),
             slack_weight: 1.0,
+            conflict_damping: ConflictDamping::off(),
             input_weights: None,
             check_time: 0.0,
             time_solves: false,
@@ -63,6 +66,17 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     /// The slack weight `l > 0` of the cost `|u|_W^2 + l |delta|^2`.
     pub fn slack_weight(mut self, l: f64) -> Self {
         self.slack_weight = l;
+        self
+    }
+
+    /// The alignment-dependent slack weight ([`ConflictDamping`]): every slack's weight is
+    /// lowered from `l` towards `floor l` while soft rows turn against each other (one nearly
+    /// cancelled by the others), which keeps the command bounded and smooth where tasks
+    /// conflict. Default [`ConflictDamping::off`] (`l` everywhere);
+    /// [`ConflictDamping::recommended`] (`floor = 1e-4`, `onset = 0.6`) is the measured cure.
+    /// A scenario key for it could read `conflict_damping = { floor = 1e-4, onset = 0.6 }`.
+    pub fn conflict_damping(mut self, damping: ConflictDamping) -> Self {
+        self.conflict_damping = damping;
         self
     }
 
@@ -261,7 +275,17 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         }
         let has_bounds = !bound_rows.is_empty();
         let insertion = prioritization.insertion_form();
+        let soft_rows: Vec<SoftRow> = (layout.iter())
+            .filter_map(|lay| lay.soft.map(|slack| (lay.rows.clone(), slack)))
+            .flat_map(|(rows, slack)| rows.map(move |row| SoftRow { row, slack }))
+            .collect();
         Ok(Controller {
+            slack_weight: self.slack_weight,
+            damping: self.conflict_damping,
+            conflict: ConflictState::new(n_soft, soft_rows.len()),
+            weight_factor: vec![1.0; n_soft],
+            u_scale: 1.0,
+            soft_rows,
             time_solves: self.time_solves,
             system: self.system,
             solver,
@@ -370,6 +394,19 @@ enum WarmMode {
 pub struct Controller<S, Q, P> {
     /// Whether `step` measures the solve's wall time.
     time_solves: bool,
+    /// The slack weight `l`.
+    slack_weight: f64,
+    /// The alignment-dependent slack weight rule.
+    damping: ConflictDamping,
+    /// The conflicts of the last step.
+    conflict: ConflictState,
+    /// `l_i / l` per slack at the last step.
+    weight_factor: Vec<f64>,
+    /// `sqrt(f)`, `f` the common factor on the slack weights: the QP's first `n_u` variables are
+    /// `v = u / sqrt(f)` (see [`Controller::update_slack_weights`]).
+    u_scale: f64,
+    /// Every row of a soft task, with its slack.
+    soft_rows: Vec<SoftRow>,
     /// The prioritization's steady span ([`Prioritization::steady_span`]) at the last time it
     /// was read: while a step's time is in it, `K`, `rho` and the rows of `K` in `G` are left as
     /// they are.
@@ -477,6 +514,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     })?;
             }
         }
+        self.update_slack_weights();
         if let Err(reason) = self.fill_qp() {
             self.fallback(x);
             return Ok(StepInfo {
@@ -493,7 +531,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 if info.status == QpStatus::Optimal
                     && first_non_finite(&self.solution.x).is_none() =>
             {
-                self.u.copy_from_slice(&self.solution.x[..self.n_u]);
+                let scale = self.u_scale;
+                for (u, &v) in self.u.iter_mut().zip(&self.solution.x[..self.n_u]) {
+                    *u = scale * v;
+                }
                 self.delta.copy_from_slice(&self.solution.x[self.n_u..]);
                 self.warm_valid = true;
                 (StepOutcome::Solved, info.iterations)
@@ -637,6 +678,34 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
     }
 
+    /// Measures the conflicts of the soft rows and sets the common factor `f` on the slack
+    /// weights ([`ConflictDamping`]).
+    ///
+    /// The cost `|u|_W^2 + l f |delta|^2` is not written into `P`: with `u = sqrt(f) v` it is
+    /// `f (|v|_W^2 + l |delta|^2)`, the same `P` as without the rule, and the rows' `u`-parts
+    /// (and the bounds' coefficients) are scaled by `sqrt(f)` instead. So `P` and the rows of
+    /// `K` stay bit-identical from step to step (the backend keeps its factorisation and warm
+    /// start), and the scaling folds into the factor every row is written with anyway.
+    fn update_slack_weights(&mut self) {
+        if self.n_soft < 2 {
+            return;
+        }
+        self.conflict
+            .update(&self.soft_rows, &self.a, self.n_u, &self.rho);
+        // One factor for every slack: the rows of K tie the slacks together (relaxing a task
+        // above by delta costs relaxing those below it by kappa delta), so a conflict anywhere
+        // is eased only if every slack gets cheaper; a common factor also leaves the priorities
+        // exactly as K says (the QP is that of the weight W / f on u).
+        let c = self.conflict.measure.iter().copied().fold(0.0, f64::max);
+        let f = if c > 0.0 {
+            self.damping.factor(1.0 - c)
+        } else {
+            1.0
+        };
+        self.weight_factor.fill(f);
+        self.u_scale = f.sqrt();
+    }
+
     /// Writes `G`, `h`, `lb`, `ub` from the rows. Fails when the safety bounds contradict each other.
     fn fill_qp(&mut self) -> Result<(), FallbackReason> {
         let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
@@ -649,6 +718,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             .zip(&mut self.h_qp)
         {
             let (rho, scale) = row_gains(&self.rho, soft, inert);
+            let scale = scale * self.u_scale;
             for (gz, &a) in g[..n_u].iter_mut().zip(&self.a[r * n_u..(r + 1) * n_u]) {
                 *gz = -scale * a;
             }
@@ -665,7 +735,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.lb[..n_u].fill(f64::NEG_INFINITY);
         self.ub[..n_u].fill(f64::INFINITY);
         for &(r, j) in &self.bound_rows {
-            let (c, b) = (self.a[r * n_u + j], self.b[r]);
+            let (c, b) = (self.a[r * n_u + j] * self.u_scale, self.b[r]);
             if c > 0.0 {
                 self.lb[j] = self.lb[j].max(b / c);
             } else if c < 0.0 {
@@ -723,6 +793,21 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         &self.delta
     }
 
+    /// The alignment-dependent slack weight rule in use.
+    pub fn conflict_damping(&self) -> ConflictDamping {
+        self.damping
+    }
+
+    /// Changes the alignment-dependent slack weight rule between steps (the next step uses it).
+    pub fn set_conflict_damping(&mut self, damping: ConflictDamping) {
+        self.damping = damping;
+    }
+
+    /// The slack weight `l` given to the builder.
+    pub fn slack_weight(&self) -> f64 {
+        self.slack_weight
+    }
+
     /// Number of tasks.
     pub fn n_tasks(&self) -> usize {
         self.tasks.len()
@@ -766,6 +851,18 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             h: &self.h[rows.clone()],
             delta: lay.soft.map_or(0.0, |s| self.delta[s]),
             rho: lay.soft.map_or(1.0, |s| self.rho[s]),
+            slack_weight: lay
+                .soft
+                .map_or(0.0, |s| self.slack_weight * self.weight_factor[s]),
+            conflict: lay.soft.and_then(|s| {
+                let other = self.conflict.with[s]?;
+                let task = self.layout.iter().position(|l| l.soft == Some(other))?;
+                Some(Conflict {
+                    with: &self.names[task],
+                    cos: self.conflict.cos[s],
+                    measure: self.conflict.measure[s],
+                })
+            }),
             rows: RowsView {
                 a: &self.a[rows.start * n_u..rows.end * n_u],
                 b: &self.b[rows.clone()],
@@ -782,7 +879,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         (0..self.tasks.len()).map(|i| self.report(i).expect("index in range"))
     }
 
-    /// The QP assembled at the last step (for logging, or to hand to another backend).
+    /// The QP assembled at the last step (for logging, or to hand to another backend). Its first
+    /// `n_u` variables are `v = u / sqrt(f)`, `f` the conflict rule's factor on the slack
+    /// weights at that step ([`TaskReport::slack_weight`] `/ l`; `v = u` when `f = 1`), then
+    /// the slacks.
     pub fn last_qp(&self) -> QpRef<'_> {
         let n_z = self.n_u + self.n_soft;
         let m = self.n_dense + self.n_k;
@@ -805,7 +905,8 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.warm != WarmMode::Cold
     }
 
-    /// The backend's raw solution of the last solve (`x = (u, delta)`, multipliers, active set).
+    /// The backend's raw solution of the last solve (`x = (v, delta)`, `v = u / sqrt(f)` as in
+    /// [`Controller::last_qp`]; multipliers, active set).
     pub fn last_solution(&self) -> &QpSolution {
         &self.solution
     }
