@@ -17,60 +17,72 @@
 //! # The cure
 //!
 //! As with damping that only grows near a singularity (Nakamura and Hanafusa's singularity-robust
-//! inverse with a variable damping factor; Chiaverini's damping that is zero away from it), the
-//! controller lowers the slack weight only while soft rows turn against each other. For a soft
-//! row `r` of task `i` with unit `u`-part `n_r`, the conflict measure is `rho_i (1 - d_r^2)`:
+//! inverse with a variable damping factor; Chiaverini's damping that acts on the lower-priority
+//! task only, so that the higher one stays exact), the controller lowers the slack weight of
+//! the *lower* task of a conflict, only while the conflict lasts. For a soft row `r` of task
+//! `i` with unit `u`-part `n_r`, the conflict measure is `rho_i (1 - d_r^2)`:
 //!
 //! ```text
-//! d_r^2 = min over mu >= 0 of |n_r + sum_j mu_j n_j|^2 + sum_j w_j mu_j^2,   w_j = w_0 + (1 - rho_j) / rho_j
+//! d_r^2 = min over mu >= 0 of |n_r + sum_j mu_j n_j|^2 + sum_j w_j mu_j^2,   w_j = w_0 + (1 - e_j) / e_j
 //! ```
 //!
-//! over the rows `j` of the other soft tasks: how nearly they can cancel row `r` (for one other
-//! row, `1 - d^2 = cos^2 / (1 + w)` if the two are antiparallel, 0 if not). The ridge `w_0 =
-//! 1e-3` keeps the projection unique (so continuous in the rows) and `w_j` fades a task that is
-//! not, or only partly, inserted out of the cone. With `c` the largest measure over all soft
-//! rows, every slack weight becomes
+//! over the rows `j` of the soft tasks not below `i`: how nearly they can cancel row `r` (for
+//! one other row, `1 - d^2 = cos^2 / (1 + w)` if the two are antiparallel, 0 if not). The
+//! degree `e_j = rho_j (1 - a_ij)` fades a task that is not, or only partly, inserted, and a
+//! task that `K` puts below `i` (`a_ij` in `[0, 1]` read from the rows of `K`, see
+//! `priority_degrees`): tasks on one level, or half-way through a swap, weigh each other fully;
+//! a task fully above weighs nothing in the measure of the task above it. The ridge `w_0 =
+//! 1e-3` keeps the projection unique (so continuous in the rows). With `c_i` the largest
+//! measure of task `i`'s rows, its slack weight becomes `l f_i`, `f_i` following
 //!
 //! ```text
-//! l f(1 - c),    f(s) = floor^(1 - s / onset) for s < onset,  1 for s >= onset
+//! f(1 - c_i),    f(s) = floor^(1 - s / onset) for s < onset,  1 for s >= onset
 //! ```
 //!
-//! one factor for all slacks, because the rows of `K` tie them together (relaxing a task by
-//! `delta` forces the tasks below it to relax by `kappa delta`, so cheapening one slack alone
-//! does not ease a conflict of a task high in the stack), and one factor keeps the priorities
-//! exactly as `K` states them. `f` is continuous, so the QP's solution stays continuous in `x`
-//! and `t`; the safety rows stay hard and `K` is untouched, so the QP stays feasible. The factor
-//! is applied by scaling `u = sqrt(f) v` (cost `f (|v|_W^2 + l |delta|^2)`), so the QP's Hessian
-//! and the rows of `K` do not change from step to step. Two soft rows take a closed form; more
-//! take a fixed number of projected Gauss-Seidel sweeps (a continuous map of the rows).
+//! with `|d ln f_i / dt| <= rate` (a weight that swings by a factor of a million within a few
+//! steps would make the command swing as fast). The QP's slack variables are the scaled
+//! `sigma_i = sqrt(f_i) delta_i`, so its cost is `|u|_W^2 + l |sigma|^2` and `P` never changes;
+//! `K` acts on `sigma`, the slacks the cost weighs equally: the same matrix, so the same
+//! well-formedness, and a lower task that relaxes by `delta_j` lets the one above it relax by
+//! `sqrt(f_j) delta_j / kappa` only, which keeps the higher task of a conflict accurate. `f_i`
+//! is continuous in the rows, `rho` and `K` and Lipschitz in time, so the QP's solution stays
+//! continuous; the safety rows stay hard and `K` is untouched, so the QP stays feasible. Two
+//! soft rows take a closed form; more take a fixed number of projected Gauss-Seidel sweeps (a
+//! continuous map of the rows).
 //!
 //! `floor = 1` turns the rule off.
 
 use crate::error::{check_finite, ConfigError};
 
-/// The alignment-dependent slack weight of the controller (the crate docs' *Conflicts and
-/// chattering*): every slack weight is `l f(1 - c)`, `c` in `[0, 1]` the largest conflict
-/// measure of the soft rows, `f(s) = floor^(1 - s / onset)` below `onset`, 1 above.
+/// The conflict damping of the slack weights (the crate docs' *Conflicts and chattering*):
+/// the weight of soft task `i` is `l f_i`, with `f_i` following `f(1 - c_i)`, `c_i` in `[0, 1]`
+/// the task's conflict measure against the tasks not below it, `f(s) = floor^(1 - s / onset)`
+/// below `onset` and 1 above, and `ln f_i` moving at most `rate` per second of the steps' time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConflictDamping {
     floor: f64,
     onset: f64,
+    rate: f64,
 }
 
 impl ConflictDamping {
-    /// The floor of [`ConflictDamping::recommended`]: at most a 10,000-fold cheaper slack.
-    pub const RECOMMENDED_FLOOR: f64 = 1e-4;
-    /// The onset of [`ConflictDamping::recommended`].
-    pub const RECOMMENDED_ONSET: f64 = 0.6;
+    /// The floor of [`ConflictDamping::recommended`]: at most a million times cheaper slack.
+    pub const RECOMMENDED_FLOOR: f64 = 1e-6;
+    /// The onset of [`ConflictDamping::recommended`]: any conflict lowers the weight.
+    pub const RECOMMENDED_ONSET: f64 = 1.0;
+    /// The rate of [`ConflictDamping::recommended`], 1/s: the whole way from `l` to `floor l`
+    /// (`ln 1e-6 = -13.8`) takes at least 0.28 s.
+    pub const RECOMMENDED_RATE: f64 = 50.0;
 
-    /// The rule with `floor` (the smallest factor on `l`, in `(0, 1]`) and `onset` (the value
+    /// The rule with `floor` (the smallest factor on `l`, in `(0, 1]`), `onset` (the value
     /// of `s = 1 - c` below which the weight is lowered, in `(0, 1]`; for two rows `s` is
-    /// about `1 - cos^2` of their angle when they are antiparallel).
+    /// about `1 - cos^2` of their angle when they are antiparallel) and `rate` (the largest
+    /// `|d ln f / dt|`, 1/s, in `(0, inf]`; infinite: `f` follows the conflict at once).
     ///
     /// # Errors
-    /// [`ConfigError::NonFinite`] or [`ConfigError::OutOfRange`] naming `conflict floor` or
-    /// `conflict onset`.
-    pub fn new(floor: f64, onset: f64) -> Result<Self, ConfigError> {
+    /// [`ConfigError::NonFinite`] or [`ConfigError::OutOfRange`] naming `conflict floor`,
+    /// `conflict onset` or `conflict rate`.
+    pub fn new(floor: f64, onset: f64, rate: f64) -> Result<Self, ConfigError> {
         for (what, value) in [("conflict floor", floor), ("conflict onset", onset)] {
             check_finite(what, &[value])?;
             if !(value > 0.0 && value <= 1.0) {
@@ -81,23 +93,32 @@ impl ConflictDamping {
                 });
             }
         }
-        Ok(Self { floor, onset })
+        if rate.is_nan() || rate <= 0.0 {
+            return Err(ConfigError::OutOfRange {
+                what: "conflict rate",
+                value: rate,
+                range: "(0, inf]",
+            });
+        }
+        Ok(Self { floor, onset, rate })
     }
 
-    /// `floor = 1e-4`, `onset = 0.6`: the best of the measured candidates (crate docs,
-    /// *Conflicts and chattering*).
+    /// `floor = 1e-6`, `onset = 1`, `rate = 50 /s`: the best of the measured candidates (crate
+    /// docs, *Conflicts and chattering*), and the builder's default.
     pub const fn recommended() -> Self {
         Self {
             floor: Self::RECOMMENDED_FLOOR,
             onset: Self::RECOMMENDED_ONSET,
+            rate: Self::RECOMMENDED_RATE,
         }
     }
 
-    /// No damping: every slack keeps the weight `l` (the builder's default).
+    /// No damping: every slack keeps the weight `l` (the paper's QP).
     pub const fn off() -> Self {
         Self {
             floor: 1.0,
             onset: 1.0,
+            rate: f64::INFINITY,
         }
     }
 
@@ -116,6 +137,11 @@ impl ConflictDamping {
         self.onset
     }
 
+    /// The largest `|d ln f / dt|`, 1/s.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
     /// The factor `f(s)` on `l` for `s = 1 - c` in `[0, 1]`: 1 for `s >= onset`,
     /// `floor^(1 - s / onset)` below (log-linear: continuous, `floor` at `s = 0`).
     #[inline]
@@ -126,16 +152,28 @@ impl ConflictDamping {
             self.floor.powf(1.0 - s.max(0.0) / self.onset)
         }
     }
+
+    /// The factor after `elapsed` seconds from `previous` towards `target` (both factors in
+    /// `(0, 1]`), `ln f` moving at most `rate * elapsed`.
+    #[inline]
+    pub fn follow(&self, previous: f64, target: f64, elapsed: f64) -> f64 {
+        let step = self.rate * elapsed.max(0.0);
+        if step.is_nan() || step == f64::INFINITY {
+            return target;
+        }
+        let ratio = step.exp();
+        target.clamp(previous / ratio, (previous * ratio).min(1.0))
+    }
 }
 
 /// The conflict one soft task is in at the last step ([`crate::TaskReport::conflict`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Conflict<'a> {
-    /// The other soft task whose row is the most antiparallel to this task's.
+    /// The soft task not below this one whose row does the most to cancel this task's.
     pub with: &'a str,
     /// `cos theta` between the two rows' `u`-parts (`-1`: exactly antiparallel).
     pub cos: f64,
-    /// The conflict measure `rho_i rho_j max(0, -cos)^2` in `[0, 1]`.
+    /// The task's conflict measure `c_i` in `[0, 1]` against the tasks not below it.
     pub measure: f64,
 }
 
@@ -177,6 +215,13 @@ pub(crate) struct ConflictState {
 }
 
 impl ConflictState {
+    /// No conflict anywhere.
+    pub(crate) fn clear(&mut self) {
+        self.measure.fill(0.0);
+        self.cos.fill(0.0);
+        self.with.fill(None);
+    }
+
     pub(crate) fn new(n_soft: usize, n_soft_rows: usize) -> Self {
         Self {
             measure: vec![0.0; n_soft],
@@ -203,15 +248,23 @@ impl ConflictState {
     /// `u` makes all of them grow, and the QP meets them only through a huge `u`). For one other
     /// row it is `1 - cos^2` if the rows are antiparallel (`cos < 0`), 1 if not. The task's
     /// measure is `c_i = max over its rows of rho_i (1 - d_r^2)`.
-    pub(crate) fn update(&mut self, rows: &[SoftRow], a: &[f64], n_u: usize, rho: &[f64]) {
+    pub(crate) fn update(
+        &mut self,
+        rows: &[SoftRow],
+        a: &[f64],
+        n_u: usize,
+        rho: &[f64],
+        above: &[f64],
+    ) {
         self.measure.fill(0.0);
         self.cos.fill(0.0);
         self.with.fill(None);
         let n = rows.len();
+        let n_soft = rho.len();
         let row = |r: usize| &a[r * n_u..(r + 1) * n_u];
         if let [r0, r1] = rows {
             if r0.slack != r1.slack {
-                self.update_pair(*r0, *r1, row(r0.row), row(r1.row), rho);
+                self.update_pair(*r0, *r1, row(r0.row), row(r1.row), rho, above);
                 return;
             }
         }
@@ -235,22 +288,21 @@ impl ConflictState {
         for k in 0..n {
             self.gram[k * n + k] = 1.0;
         }
-        for (k, sr) in rows.iter().enumerate() {
-            let rho_k = rho[sr.slack].min(1.0);
-            self.ridge[k] = RIDGE + (1.0 - rho_k) / rho_k;
-        }
         for r in 0..n {
             let own = rows[r].slack;
             if !self.live[r] {
                 continue;
             }
-            // The live rows of other tasks. If none is at an obtuse angle (every g_j >= 0),
-            // mu = 0 is optimal (every term of the objective is >= 0 for mu >= 0): measure 0.
+            // The live rows of the tasks not below this one, each with its ridge. If none is at
+            // an obtuse angle (every g_j >= 0), mu = 0 is optimal (every term of the objective
+            // is >= 0 for mu >= 0): measure 0.
             self.cand.clear();
             let mut obtuse = false;
             for (j, rj) in rows.iter().enumerate() {
-                if rj.slack != own && self.live[j] {
+                let degree = rho[rj.slack].min(1.0) * (1.0 - above[own * n_soft + rj.slack]);
+                if rj.slack != own && self.live[j] && degree > 0.0 {
                     self.cand.push(j);
+                    self.ridge[j] = ridge(degree);
                     obtuse |= self.gram[r * n + j] < 0.0;
                 }
             }
@@ -307,9 +359,22 @@ impl ConflictState {
     /// [`ConflictState::update`] for exactly two soft rows of different tasks, in closed form:
     /// with one candidate the cone projection gives `1 - d_0^2 = cos^2 / (1 + w_1)` for an
     /// obtuse angle (0 otherwise), and likewise for row 1.
-    fn update_pair(&mut self, r0: SoftRow, r1: SoftRow, a0: &[f64], a1: &[f64], rho: &[f64]) {
-        let (rho0, rho1) = (rho[r0.slack], rho[r1.slack]);
-        if !(rho0 > 0.0 && rho1 > 0.0) {
+    fn update_pair(
+        &mut self,
+        r0: SoftRow,
+        r1: SoftRow,
+        a0: &[f64],
+        a1: &[f64],
+        rho: &[f64],
+        above: &[f64],
+    ) {
+        let n_soft = rho.len();
+        let (rho0, rho1) = (rho[r0.slack].min(1.0), rho[r1.slack].min(1.0));
+        // How far each is inserted and not below the other: the cone of row 0 holds row 1 with
+        // this degree, and the other way round.
+        let d10 = rho1 * (1.0 - above[r0.slack * n_soft + r1.slack]);
+        let d01 = rho0 * (1.0 - above[r1.slack * n_soft + r0.slack]);
+        if !(rho0 > 0.0 && rho1 > 0.0 && (d10 > 0.0 || d01 > 0.0)) {
             return;
         }
         let (n0, n1, g) = dot3(a0, a1);
@@ -318,13 +383,69 @@ impl ConflictState {
             return;
         }
         let cos2 = (g * g / denom).min(1.0);
-        let (rho0, rho1) = (rho0.min(1.0), rho1.min(1.0));
-        let (w0, w1) = (RIDGE + (1.0 - rho0) / rho0, RIDGE + (1.0 - rho1) / rho1);
         let cos = -cos2.sqrt();
-        for (own, other, rho_own, w_other) in [(r0, r1, rho0, w1), (r1, r0, rho1, w0)] {
-            self.measure[own.slack] = rho_own * (cos2 / (1.0 + w_other)).min(1.0);
-            self.cos[own.slack] = cos;
-            self.with[own.slack] = Some(other.slack);
+        for (own, other, rho_own, degree) in [(r0, r1, rho0, d10), (r1, r0, rho1, d01)] {
+            if degree > 0.0 {
+                self.measure[own.slack] = rho_own * (cos2 / (1.0 + ridge(degree))).min(1.0);
+                self.cos[own.slack] = cos;
+                self.with[own.slack] = Some(other.slack);
+            }
+        }
+    }
+}
+
+/// The ridge `w = w_0 + (1 - e) / e` of a row of a task that takes part by degree `e` in `(0,
+/// 1]` (its insertion gain times how far `K` leaves it not below the task measured): `w_0` for
+/// a task fully inserted and above or level, growing without bound as either fades, which takes
+/// the row out of the cone.
+#[inline]
+fn ridge(degree: f64) -> f64 {
+    RIDGE + (1.0 - degree) / degree
+}
+
+/// How far each soft task is above each other in `K` (`n_k x n_soft`, row-major), into `above`
+/// (`n_soft x n_soft`, `above[i * n_soft + j]` the degree of "`i` above `j`", in `[0, 1]`).
+///
+/// A row `sum_r K_ri delta_i <= 0` bounds the slack of every task with `K_ri > 0` by those of
+/// the others in the row: it puts `i` above `j` (`K_rj != 0`) by `min(1, 2 K_ri / (K_ri +
+/// |K_rj|))`: 1 for `delta_i <= delta_j / kappa` or any stricter ratio, falling to 0 as the row
+/// turns through `K_ri = 0` (a rotating pair passes through `[-1, -1]`, which binds nothing).
+/// Relations compose along chains (a chain stack has rows between neighbouring levels only):
+/// the result is the closure under products, the largest product of degrees along any path.
+/// It is a continuous function of `K` wherever the rows keep their support.
+pub(crate) fn priority_degrees(k: &[f64], n_soft: usize, above: &mut [f64]) {
+    above.fill(0.0);
+    if n_soft == 0 {
+        return;
+    }
+    for row in k.chunks_exact(n_soft) {
+        for (i, &ki) in row.iter().enumerate() {
+            if ki <= 0.0 {
+                continue;
+            }
+            for (j, &kj) in row.iter().enumerate() {
+                if j != i && kj != 0.0 {
+                    let d = (2.0 * ki / (ki + kj.abs())).min(1.0);
+                    let e = &mut above[i * n_soft + j];
+                    *e = e.max(d);
+                }
+            }
+        }
+    }
+    // Max-product closure (Floyd-Warshall): degrees are <= 1, so simple paths suffice.
+    for m in 0..n_soft {
+        for i in 0..n_soft {
+            let d_im = above[i * n_soft + m];
+            if i == m || d_im == 0.0 {
+                continue;
+            }
+            for j in 0..n_soft {
+                if j != i && j != m {
+                    let via = d_im * above[m * n_soft + j];
+                    let e = &mut above[i * n_soft + j];
+                    *e = e.max(via);
+                }
+            }
         }
     }
 }
@@ -350,9 +471,20 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
 mod tests {
     use super::*;
 
+    /// No task above another (the measure then looks at all the other rows).
+    const ALL: [f64; 9] = [0.0; 9];
+
     #[test]
     fn factor_is_continuous_and_bounded() {
-        let d = ConflictDamping::new(0.01, 0.25).unwrap();
+        let d = ConflictDamping::new(0.01, 0.25, 2.0).unwrap();
+        // ln f moves at most 2 per second, both ways, and never above 1.
+        assert!((d.follow(1.0, 0.01, 0.5) - (-1.0_f64).exp()).abs() < 1e-15);
+        assert!((d.follow(0.01, 1.0, 0.5) - 0.01 * 1.0_f64.exp()).abs() < 1e-15);
+        assert_eq!(d.follow(0.5, 0.6, 10.0), 0.6);
+        assert_eq!(d.follow(0.9, 1.0, 1.0), 1.0);
+        assert_eq!(d.follow(0.5, 0.01, 0.0), 0.5);
+        let instant = ConflictDamping::new(0.01, 0.25, f64::INFINITY).unwrap();
+        assert_eq!(instant.follow(1.0, 0.01, 1e-3), 0.01);
         assert_eq!(d.factor(1.0), 1.0);
         assert_eq!(d.factor(0.25), 1.0);
         assert!((d.factor(0.25 - 1e-12) - 1.0).abs() < 1e-9);
@@ -364,14 +496,16 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_refused_by_name() {
-        for (f, o, what) in [
-            (0.0, 1.0, "conflict floor"),
-            (1.5, 1.0, "conflict floor"),
-            (f64::NAN, 1.0, "conflict floor"),
-            (0.1, 0.0, "conflict onset"),
-            (0.1, f64::INFINITY, "conflict onset"),
+        for (f, o, r, what) in [
+            (0.0, 1.0, 1.0, "conflict floor"),
+            (1.5, 1.0, 1.0, "conflict floor"),
+            (f64::NAN, 1.0, 1.0, "conflict floor"),
+            (0.1, 0.0, 1.0, "conflict onset"),
+            (0.1, f64::INFINITY, 1.0, "conflict onset"),
+            (0.1, 1.0, 0.0, "conflict rate"),
+            (0.1, 1.0, f64::NAN, "conflict rate"),
         ] {
-            let err = ConflictDamping::new(f, o).unwrap_err();
+            let err = ConflictDamping::new(f, o, r).unwrap_err();
             assert!(err.to_string().contains(what), "{err}");
         }
     }
@@ -386,7 +520,7 @@ mod tests {
         // Row 1 is -2 x row 0 tilted by a small angle; row 2 is parallel to row 0.
         let a = [1.0, 0.0, -2.0, 0.2, 3.0, 0.0];
         let mut st = ConflictState::new(3, 3);
-        st.update(&rows, &a, 2, &[1.0, 1.0, 1.0]);
+        st.update(&rows, &a, 2, &[1.0, 1.0, 1.0], &ALL);
         let cos = -2.0 / (4.04_f64).sqrt();
         // One antiparallel partner: 1 - d^2 = cos^2 / (1 + w_0).
         assert!((st.cos[0] - cos).abs() < 1e-15);
@@ -395,43 +529,82 @@ mod tests {
         // Rows 0 and 2 are parallel: each conflicts with row 1 only, by the same amount.
         assert!((st.measure[2] - st.measure[0]).abs() < 1e-12);
         // Half-inserted task 1: its own measure halves, the others see it through w = 1.
-        st.update(&rows, &a, 2, &[1.0, 0.5, 1.0]);
+        st.update(&rows, &a, 2, &[1.0, 0.5, 1.0], &ALL);
         assert!((st.measure[0] - cos * cos / (2.0 + RIDGE)).abs() < 1e-12);
         assert!(st.measure[1] <= 0.5 + 1e-12 && st.measure[1] > 0.49);
         // Not inserted at all: no conflict for anyone with it.
-        st.update(&rows, &a, 2, &[1.0, 0.0, 1.0]);
+        st.update(&rows, &a, 2, &[1.0, 0.0, 1.0], &ALL);
         assert_eq!(st.measure, [0.0, 0.0, 0.0]);
         // A vanishing row: no conflict, no NaN.
         let a0 = [0.0, 0.0, -2.0, 0.2, 3.0, 0.0];
-        st.update(&rows, &a0, 2, &[1.0, 1.0, 1.0]);
+        st.update(&rows, &a0, 2, &[1.0, 1.0, 1.0], &ALL);
         assert_eq!(st.measure[0], 0.0);
         assert!(st.measure[1] > 0.98);
     }
 
     /// The closed form for two rows agrees with the general cone projection (the same two rows
-    /// with a third, not inserted, row that takes the general path).
+    /// with a third, not inserted, row that takes the general path), with the two tasks on one
+    /// level and with task 0 above task 1.
     #[test]
     fn the_pair_shortcut_matches_the_general_projection() {
         let two = [SoftRow { row: 0, slack: 0 }, SoftRow { row: 1, slack: 1 }];
         let three = [two[0], two[1], SoftRow { row: 2, slack: 2 }];
+        let one_sided_2 = [0.0, 1.0, 0.0, 0.0];
+        let one_sided_3 = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         for (a, rho) in [
             ([1.0, 0.2, -0.7, -2.0, 0.1, 0.3, 0.5, 0.5, 0.5], [1.0, 0.7]),
             ([0.3, -1.0, 0.0, 0.1, 2.0, -0.4, 0.0, 1.0, 0.0], [0.2, 1.0]),
             ([1.0, 0.0, 0.0, 0.5, 0.5, 0.0, 1.0, 1.0, 1.0], [1.0, 1.0]),
         ] {
-            let mut fast = ConflictState::new(2, 2);
-            fast.update(&two, &a[..6], 3, &rho);
-            let mut general = ConflictState::new(3, 3);
-            general.update(&three, &a, 3, &[rho[0], rho[1], 0.0]);
-            for s in 0..2 {
-                assert!(
-                    (fast.measure[s] - general.measure[s]).abs() < 1e-14,
-                    "{a:?}"
-                );
-                assert!((fast.cos[s] - general.cos[s]).abs() < 1e-14);
-                assert_eq!(fast.with[s], general.with[s]);
+            for (above_2, above_3) in [(&ALL[..4], &ALL[..]), (&one_sided_2, &one_sided_3)] {
+                let mut fast = ConflictState::new(2, 2);
+                fast.update(&two, &a[..6], 3, &rho, above_2);
+                let mut general = ConflictState::new(3, 3);
+                general.update(&three, &a, 3, &[rho[0], rho[1], 0.0], above_3);
+                for s in 0..2 {
+                    assert!(
+                        (fast.measure[s] - general.measure[s]).abs() < 1e-14,
+                        "{a:?}"
+                    );
+                    assert!((fast.cos[s] - general.cos[s]).abs() < 1e-14);
+                    assert_eq!(fast.with[s], general.with[s]);
+                }
+                if above_2[1] == 1.0 {
+                    // Task 0 is above task 1, not the other way: only task 1 is in conflict.
+                    assert_eq!(fast.measure[0], 0.0);
+                    assert_eq!(fast.with[0], None);
+                }
             }
         }
+    }
+
+    /// The degrees read from K: a chain of three levels at rest, the closure through the middle
+    /// level, a pair half-way through a rotation and a row that binds nothing.
+    #[test]
+    fn priority_degrees_follow_the_rows_of_k() {
+        let kappa = 30.0;
+        // Chain 0 > 1 > 2: rows between neighbours only.
+        let k = [1.0, -1.0 / kappa, 0.0, 0.0, 1.0, -1.0 / kappa];
+        let mut above = [0.0; 9];
+        priority_degrees(&k, 3, &mut above);
+        assert_eq!(above, [0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        // One pair, on the rotating path from [1, -1/kappa] through [-1, -1]: the degree falls
+        // continuously from 1 to 0 as the first entry goes through 0, and stays 0 beyond.
+        let mut above = [0.0; 4];
+        let mut last = 1.0;
+        for step in 0..=100 {
+            let k0 = 1.0 - 2.0 * f64::from(step) / 100.0;
+            priority_degrees(&[k0, -1.0], 2, &mut above);
+            let d = above[1];
+            assert!((0.0..=1.0).contains(&d) && d <= last + 1e-15, "{k0}: {d}");
+            assert!((d - last).abs() < 0.05, "jump at {k0}: {last} -> {d}");
+            assert_eq!(above[2], 0.0);
+            last = d;
+        }
+        assert_eq!(last, 0.0);
+        // The naive blend's midpoint, both forced hard: each is above the other.
+        priority_degrees(&[0.5, 0.5], 2, &mut above);
+        assert_eq!(above, [0.0, 1.0, 1.0, 0.0]);
     }
 
     /// Three rows 120 degrees apart in a plane: no pair is antiparallel (cos = -1/2), but
@@ -446,13 +619,13 @@ mod tests {
         let (c, s) = (-0.5, 0.75_f64.sqrt());
         let a = [1.0, 0.0, 0.0, c, s, 0.0, c, -s, 0.0];
         let mut st = ConflictState::new(3, 3);
-        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0]);
+        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0], &ALL);
         for &m in &st.measure {
             assert!(m > 0.99, "{:?}", st.measure);
         }
         // Tilt the third out of the plane: the cancellation is partial.
         let a = [1.0, 0.0, 0.0, c, s, 0.0, c, -s, 1.0];
-        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0]);
+        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0], &ALL);
         assert!(
             st.measure[0] < 0.9 && st.measure[0] > 0.25,
             "{:?}",

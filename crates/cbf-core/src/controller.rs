@@ -8,7 +8,7 @@ use priority::{Event, InsertionForm, LiveSchedule, Prioritization, PriorityError
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor};
 
 use crate::class_k::ClassK;
-use crate::conflict::{Conflict, ConflictDamping, ConflictState, SoftRow};
+use crate::conflict::{priority_degrees, Conflict, ConflictDamping, ConflictState, SoftRow};
 use crate::error::{
     all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
     StepError, TargetError,
@@ -40,7 +40,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             names: Vec::new(),
             tasks: Vec::new(),
             slack_weight: 1.0,
-            conflict_damping: ConflictDamping::off(),
+            conflict_damping: ConflictDamping::recommended(),
             input_weights: None,
             check_time: 0.0,
             time_solves: false,
@@ -69,12 +69,13 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         self
     }
 
-    /// The alignment-dependent slack weight ([`ConflictDamping`]): every slack's weight is
-    /// lowered from `l` towards `floor l` while soft rows turn against each other (one nearly
-    /// cancelled by the others), which keeps the command bounded and smooth where tasks
-    /// conflict. Default [`ConflictDamping::off`] (`l` everywhere);
-    /// [`ConflictDamping::recommended`] (`floor = 1e-4`, `onset = 0.6`) is the measured cure.
-    /// A scenario key for it could read `conflict_damping = { floor = 1e-4, onset = 0.6 }`.
+    /// The conflict damping of the slack weights ([`ConflictDamping`]): while a soft task's
+    /// rows turn against those of the tasks above it (nearly cancelled by them), its slack
+    /// weight and those of the tasks below it are lowered from `l` towards `floor l`; the
+    /// tasks above keep `l`. That keeps the command bounded and smooth where tasks conflict,
+    /// and the higher task accurate. Default [`ConflictDamping::recommended`] (`floor = 1e-4`,
+    /// `onset = 0.6`, the measured cure: crate docs, *Conflicts and chattering*);
+    /// [`ConflictDamping::off`] keeps `l` everywhere (the paper's QP).
     pub fn conflict_damping(mut self, damping: ConflictDamping) -> Self {
         self.conflict_damping = damping;
         self
@@ -284,7 +285,10 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             damping: self.conflict_damping,
             conflict: ConflictState::new(n_soft, soft_rows.len()),
             weight_factor: vec![1.0; n_soft],
-            u_scale: 1.0,
+            slack_scale: vec![1.0; n_soft],
+            above: vec![0.0; n_soft * n_soft],
+            slack_columns_stale: false,
+            damping_time: None,
             soft_rows,
             time_solves: self.time_solves,
             system: self.system,
@@ -400,11 +404,18 @@ pub struct Controller<S, Q, P> {
     damping: ConflictDamping,
     /// The conflicts of the last step.
     conflict: ConflictState,
-    /// `l_i / l` per slack at the last step.
+    /// `f_i = l_i / l` per slack at the last step.
     weight_factor: Vec<f64>,
-    /// `sqrt(f)`, `f` the common factor on the slack weights: the QP's first `n_u` variables are
-    /// `v = u / sqrt(f)` (see [`Controller::update_slack_weights`]).
-    u_scale: f64,
+    /// `1 / sqrt(f_i)` per slack: the QP's slack variables are `sigma_i = sqrt(f_i) delta_i`
+    /// (see [`Controller::update_slack_weights`]).
+    slack_scale: Vec<f64>,
+    /// How far each soft task is above each other in `K` (`n_soft x n_soft`, read with `K`
+    /// while the rule is on).
+    above: Vec<f64>,
+    /// Whether the slack columns of `G` must be written again (the scales changed).
+    slack_columns_stale: bool,
+    /// The latest time the factors were updated at.
+    damping_time: Option<f64>,
     /// Every row of a soft task, with its slack.
     soft_rows: Vec<SoftRow>,
     /// The prioritization's steady span ([`Prioritization::steady_span`]) at the last time it
@@ -514,7 +525,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     })?;
             }
         }
-        self.update_slack_weights();
+        self.update_slack_weights(t);
         if let Err(reason) = self.fill_qp() {
             self.fallback(x);
             return Ok(StepInfo {
@@ -531,11 +542,15 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 if info.status == QpStatus::Optimal
                     && first_non_finite(&self.solution.x).is_none() =>
             {
-                let scale = self.u_scale;
-                for (u, &v) in self.u.iter_mut().zip(&self.solution.x[..self.n_u]) {
-                    *u = scale * v;
+                self.u.copy_from_slice(&self.solution.x[..self.n_u]);
+                for ((d, &sigma), &scale) in self
+                    .delta
+                    .iter_mut()
+                    .zip(&self.solution.x[self.n_u..])
+                    .zip(&self.slack_scale)
+                {
+                    *d = scale * sigma;
                 }
-                self.delta.copy_from_slice(&self.solution.x[self.n_u..]);
                 self.warm_valid = true;
                 (StepOutcome::Solved, info.iterations)
             }
@@ -596,6 +611,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             }
         }
         self.k_rows_stale = true;
+        if !self.damping.is_off() && self.n_soft >= 2 {
+            priority_degrees(&self.k, self.n_soft, &mut self.above);
+        }
         self.steady = self.prioritization.steady_span(t);
         Ok(())
     }
@@ -678,32 +696,45 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
     }
 
-    /// Measures the conflicts of the soft rows and sets the common factor `f` on the slack
-    /// weights ([`ConflictDamping`]).
+    /// Measures the conflicts of the soft rows and sets the factor `f_i = f(1 - c_i)` on each
+    /// slack weight ([`ConflictDamping`]), `c_i` the conflict measure of task `i` against the
+    /// tasks not below it; the tasks above a conflict keep `l`.
     ///
-    /// The cost `|u|_W^2 + l f |delta|^2` is not written into `P`: with `u = sqrt(f) v` it is
-    /// `f (|v|_W^2 + l |delta|^2)`, the same `P` as without the rule, and the rows' `u`-parts
-    /// (and the bounds' coefficients) are scaled by `sqrt(f)` instead. So `P` and the rows of
-    /// `K` stay bit-identical from step to step (the backend keeps its factorisation and warm
-    /// start), and the scaling folds into the factor every row is written with anyway.
-    fn update_slack_weights(&mut self) {
-        if self.n_soft < 2 {
+    /// The cost `|u|_W^2 + l sum f_i delta_i^2` is not written into `P`: the QP's slack
+    /// variables are `sigma_i = sqrt(f_i) delta_i`, so the cost is `|u|_W^2 + l |sigma|^2` with
+    /// the same `P` as without the rule (the backend keeps its factorisation), and the slack
+    /// entries of the soft rows are `-1 / sqrt(f_i)`, written again only when a factor changes.
+    /// `K` acts on `sigma` (`K sigma <= 0`, eq. 13 in the slacks the cost weighs equally): the
+    /// same matrix, so the same well-formedness, and a lower task that relaxes cheaply by
+    /// `delta_j` lets the task above it relax by `sqrt(f_j) delta_j / kappa` only, which keeps
+    /// the higher task of a conflict as accurate as without the rule; and the tasks below the
+    /// relaxed one, bound by `sigma_k >= kappa sigma_j`, pay in proportion to `f_j` too.
+    fn update_slack_weights(&mut self, t: f64) {
+        if self.damping.is_off() || self.n_soft < 2 {
             return;
         }
+        let elapsed = self.damping_time.map_or(f64::INFINITY, |last| t - last);
+        self.damping_time = Some(self.damping_time.map_or(t, |last| last.max(t)));
         self.conflict
-            .update(&self.soft_rows, &self.a, self.n_u, &self.rho);
-        // One factor for every slack: the rows of K tie the slacks together (relaxing a task
-        // above by delta costs relaxing those below it by kappa delta), so a conflict anywhere
-        // is eased only if every slack gets cheaper; a common factor also leaves the priorities
-        // exactly as K says (the QP is that of the weight W / f on u).
-        let c = self.conflict.measure.iter().copied().fold(0.0, f64::max);
-        let f = if c > 0.0 {
-            self.damping.factor(1.0 - c)
-        } else {
-            1.0
-        };
-        self.weight_factor.fill(f);
-        self.u_scale = f.sqrt();
+            .update(&self.soft_rows, &self.a, self.n_u, &self.rho, &self.above);
+        let mut changed = false;
+        for ((factor, scale), &c) in (self.weight_factor.iter_mut())
+            .zip(&mut self.slack_scale)
+            .zip(&self.conflict.measure)
+        {
+            let target = if c > 0.0 {
+                self.damping.factor(1.0 - c)
+            } else {
+                1.0
+            };
+            let f = self.damping.follow(*factor, target, elapsed);
+            if f != *factor {
+                *factor = f;
+                *scale = 1.0 / f.sqrt();
+                changed = true;
+            }
+        }
+        self.slack_columns_stale |= changed;
     }
 
     /// Writes `G`, `h`, `lb`, `ub` from the rows. Fails when the safety bounds contradict each other.
@@ -718,12 +749,15 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             .zip(&mut self.h_qp)
         {
             let (rho, scale) = row_gains(&self.rho, soft, inert);
-            let scale = scale * self.u_scale;
             for (gz, &a) in g[..n_u].iter_mut().zip(&self.a[r * n_u..(r + 1) * n_u]) {
                 *gz = -scale * a;
             }
+            if let (Some(s), true) = (soft, self.slack_columns_stale) {
+                g[n_u + s] = -self.slack_scale[s];
+            }
             *h = -rho * self.b[r];
         }
+        self.slack_columns_stale = false;
         // The rows of K, when read since they were written (their right-hand sides stay 0).
         if self.k_rows_stale {
             write_k_rows(&mut self.g, &self.k, self.n_dense, n_u, self.n_soft);
@@ -735,7 +769,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.lb[..n_u].fill(f64::NEG_INFINITY);
         self.ub[..n_u].fill(f64::INFINITY);
         for &(r, j) in &self.bound_rows {
-            let (c, b) = (self.a[r * n_u + j] * self.u_scale, self.b[r]);
+            let (c, b) = (self.a[r * n_u + j], self.b[r]);
             if c > 0.0 {
                 self.lb[j] = self.lb[j].max(b / c);
             } else if c < 0.0 {
@@ -793,6 +827,21 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         &self.delta
     }
 
+    /// Measures the conflicts of the last step's soft rows now, for [`TaskReport::conflict`]:
+    /// the step does it itself while the conflict damping is on; with it off
+    /// ([`ConflictDamping::off`]), this gives the same diagnostics on request, at the cost of
+    /// one conflict pass. Changes nothing of the command or of the next step.
+    pub fn measure_conflicts(&mut self) {
+        if self.n_soft < 2 {
+            return;
+        }
+        if self.damping.is_off() {
+            priority_degrees(&self.k, self.n_soft, &mut self.above);
+        }
+        self.conflict
+            .update(&self.soft_rows, &self.a, self.n_u, &self.rho, &self.above);
+    }
+
     /// The alignment-dependent slack weight rule in use.
     pub fn conflict_damping(&self) -> ConflictDamping {
         self.damping
@@ -801,6 +850,15 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     /// Changes the alignment-dependent slack weight rule between steps (the next step uses it).
     pub fn set_conflict_damping(&mut self, damping: ConflictDamping) {
         self.damping = damping;
+        // Read K (and the degrees) again at the next step; back to l where the rule is off.
+        self.steady = None;
+        if damping.is_off() {
+            self.weight_factor.fill(1.0);
+            self.slack_scale.fill(1.0);
+            self.conflict.clear();
+            self.damping_time = None;
+            self.slack_columns_stale = true;
+        }
     }
 
     /// The slack weight `l` given to the builder.
@@ -879,10 +937,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         (0..self.tasks.len()).map(|i| self.report(i).expect("index in range"))
     }
 
-    /// The QP assembled at the last step (for logging, or to hand to another backend). Its first
-    /// `n_u` variables are `v = u / sqrt(f)`, `f` the conflict rule's factor on the slack
-    /// weights at that step ([`TaskReport::slack_weight`] `/ l`; `v = u` when `f = 1`), then
-    /// the slacks.
+    /// The QP assembled at the last step (for logging, or to hand to another backend). Its
+    /// variables are `u`, then the scaled slacks `sigma_i = sqrt(f_i) delta_i`, `f_i` the
+    /// conflict damping's factor on slack `i` at that step ([`TaskReport::slack_weight`] `/ l`;
+    /// `sigma = delta` where no conflict is under way).
     pub fn last_qp(&self) -> QpRef<'_> {
         let n_z = self.n_u + self.n_soft;
         let m = self.n_dense + self.n_k;
@@ -905,8 +963,8 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.warm != WarmMode::Cold
     }
 
-    /// The backend's raw solution of the last solve (`x = (v, delta)`, `v = u / sqrt(f)` as in
-    /// [`Controller::last_qp`]; multipliers, active set).
+    /// The backend's raw solution of the last solve (`x = (u, sigma)`, `sigma_i = sqrt(f_i)
+    /// delta_i` as in [`Controller::last_qp`]; multipliers, active set).
     pub fn last_solution(&self) -> &QpSolution {
         &self.solution
     }

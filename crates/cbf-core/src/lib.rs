@@ -42,48 +42,47 @@
 //! suggests: relaxing a task by `delta` forces the tasks below it to relax by `kappa delta`, so
 //! the slack of a task high in the stack effectively costs `l (1 + kappa^2)`.
 //!
-//! The cure ([`ConflictDamping::recommended`], set with
-//! [`ControllerBuilder::conflict_damping`]; off by default, see below) is a variable damping that
-//! acts only near a conflict. For each soft row, the conflict measure is
-//! how nearly the other soft tasks' rows can cancel it: `1 - d^2`, with `d` the distance from its
-//! unit `u`-part, negated, to the cone of the others' unit `u`-parts (for two rows, `cos^2` of
-//! their angle if they are antiparallel, 0 if not; three rows at 120 degrees, no pair of which is
-//! antiparallel, measure ~1), weighted by the tasks' insertion gains `rho`. With `c` the largest
-//! measure, *every* slack weight becomes `l f(1 - c)`, `f(s) = floor^(1 - s / onset)` below
-//! `onset`, 1 above: one factor for all, because `K` ties the slacks together, and one factor
-//! leaves the priorities as `K` states them (the QP is the one with weight `W / f` on `u`). `f`
-//! is continuous, the safety rows stay hard, `K` is untouched, so feasibility and continuity
-//! under a rotating `K` are kept; per step it costs a few dot products on the soft rows and a
-//! few sweeps of a projected Gauss-Seidel in as many unknowns as soft rows.
-//! [`TaskReport::conflict`] and [`TaskReport::slack_weight`] give each step's conflict and weight;
+//! The cure, on by default ([`ConflictDamping::recommended`], set with
+//! [`ControllerBuilder::conflict_damping`]), is a variable damping that acts only near a
+//! conflict and only on the lower task of it, as Chiaverini's singularity-robust task priority
+//! damps the secondary task only. For each soft task, the conflict measure `c_i` is how nearly
+//! the rows of the tasks not below it (above it, on its level, or half-way through a swap with
+//! it, as `K` says) can cancel its row: `1 - d^2`, with `d` the distance from its unit `u`-part,
+//! negated, to the cone of theirs (for two rows, `cos^2` of their angle if they are
+//! antiparallel, 0 if not; three rows at 120 degrees, no pair of which is antiparallel, measure
+//! ~1), weighted by the insertion gains `rho`. Its slack weight becomes `l f_i`, `f_i` following
+//! `f(1 - c_i)`, `f(s) = floor^(1 - s / onset)` below `onset`, with `ln f_i` moving at most
+//! `rate` per second. The slack variables of the QP are `sigma_i = sqrt(f_i) delta_i` and `K`
+//! acts on them (`K sigma <= 0`): the same matrix, so the same well-formedness, and the task
+//! above a conflict keeps both its weight and its accuracy. `f_i` is continuous and Lipschitz
+//! in time, the safety rows stay hard and `K` is untouched, so feasibility and continuity under
+//! a rotating `K` are kept. [`TaskReport::conflict`] and [`TaskReport::slack_weight`] give each
+//! step's conflict and weight ([`Controller::measure_conflicts`] with the rule off);
 //! [`ChatterDetector`] counts the sign reversals of a command's changes.
 //!
 //! Measured on the paper's Panda scenario (`l = 1000`, `kappa = 30`, `rotate`, Euler at 1 kHz)
 //! with a joint posture task and 200 seeded random 6 s schedules of 4 to 7 overlapping insert,
 //! remove and swap events (the `sim` crate's `chatter` test, `cargo test --release -p sim --test
 //! chatter -- --ignored --nocapture`; a run chatters when a joint reverses its change by more
-//! than 0.01 rad/s per step at least 10 times):
+//! than 0.01 rad/s per step at least 10 times; "top `|h|`" is the highest task's `|h|` at the
+//! end of each run; the paper run's Panda column is its largest `|du/dt|` or `|d2u/dt2|` over
+//! the Panda's limit):
 //!
-//! | slack weight                  | runs that chatter | largest `\|u\|`, rad/s | paper run `\|h_p(29.9 s)\|` |
-//! |-------------------------------|-------------------|-------------------------|-----------------------------|
-//! | `l = 1000`, no rule           | 126 / 200         | 92                      | 7.2e-4                      |
-//! | `l = 100`, no rule            | 68                | 50                      | 7.4e-4                      |
-//! | `l = 10`, no rule             | 44                | 26                      | 1.6e-3                      |
-//! | `l = 1`, no rule              | 10                | 5.9                     | 5.7e-3                      |
-//! | rule, floor 1e-2, onset 1     | 48                | 25                      | 1.1e-3                      |
-//! | rule, floor 1e-4, onset 1     | 0                 | 2.43                    | 5.0e-3                      |
-//! | rule, floor 1e-4, onset 0.6 (recommended) | 0 | 2.37                  | 2.9e-3                      |
+//! | slack weight                        | chatter   | largest `\|u\|`, rad/s | top `\|h\|` median | paper `\|h_v(19.9 s)\|`, `\|h_p(29.9 s)\|` | paper, of Panda limits |
+//! |-------------------------------------|-----------|--------------------------|----------------------|------------------------------------------------|------------------------|
+//! | `l = 1000`, no rule (the paper)     | 126 / 200 | 92                       | 1.7e-2               | 1.6e-4, 7.2e-4                                 | 0.34                   |
+//! | `l = 100`, no rule                  | 68        | 50                       | 2.2e-2               | 5.6e-4, 7.4e-4                                 | 0.17                   |
+//! | `l = 1`, no rule                    | 10        | 5.9                      | 1.8e-2               | 4.8e-3, 5.7e-3                                 | 0.58                   |
+//! | floor 1e-4, rate unlimited          | 4         | 3.4                      | 3.9e-3               | 1.3e-4, 1.6e-4                                 | 0.89                   |
+//! | floor 1e-6, rate unlimited          | 0         | 1.05                     | 4.1e-3               | 8.1e-5, 1.4e-4                                 | 1.48                   |
+//! | floor 1e-6, rate 10 /s              | 5         | 12                       | 4.1e-3               | 8.1e-5, 1.4e-4                                 | 0.47                   |
+//! | **floor 1e-6, rate 50 /s (default)**| 0         | 1.13                     | 4.1e-3               | 8.1e-5, 1.4e-4                                 | 0.78                   |
 //!
-//! With the recommended rule no run exceeds the Panda's velocity limit of any joint (2.175 rad/s joints 1
-//! to 4, 2.61 joints 5 to 7) and the paper run keeps `|h_visual(9.9 s)| = 1.1e-4`. The price is
-//! the accuracy of the higher task while a conflict persists: the paper run's position task,
-//! above the visual one after the swap at 20 s, ends at `|h| = 2.9e-3` instead of 7.2e-4 (both
-//! tasks' rows balance there, so the rule acts at full strength), and before the swap the
-//! visual task, on top, ends the 10 to 20 s conflict at `|h_visual(19.9 s)| = 1.9e-3` instead of
-//! 1.6e-4, which breaks the paper run's property "the higher task stays met" (`|h| < 1e-3`).
-//! That is why the rule is not the default yet; where no conflict is under way, `l` is left as
-//! it is. An uncured case of the issue is a `cos` near -1 between the active
-//! soft rows in [`TaskReport::conflict`] with a large `|u|`.
+//! Over 1,000 schedules the default leaves 0 chattering and 0 over the Panda's velocity limits
+//! (largest `|u|` 1.51 rad/s). The first version of the rule lowered every slack weight by one
+//! common factor: 0 of 200 chattered, but the higher task of a conflict lost its accuracy
+//! (`|h_p(29.9 s)| = 2.9e-3`). With the rule the higher task ends nearer its set than
+//! without it, because the lower one no longer pulls it through `K`.
 //!
 //! # A live loop
 //!

@@ -5,7 +5,7 @@
 
 mod common;
 
-use cbf_core::{ControllerBuilder, VelocityResolved};
+use cbf_core::{ConflictDamping, ControllerBuilder, VelocityResolved};
 use common::{track, track_affine, ConstPriority};
 use priority::{
     Event, InsertionForm, Prioritization, Profile, Schedule, ScheduleSpec, Slot, TaskSet,
@@ -21,7 +21,12 @@ const T_INSERT: f64 = 0.3;
 fn run(with_second: Option<InsertionForm>) -> (Vec<[f64; 3]>, Vec<f64>) {
     // main pulls x0 + x1 up (towards 1.5); the inserted task wants x0 + x1 = -2: they conflict.
     let main = track(&[0, 1, 2], &[1.0, 0.5, -0.3], 1.0, 2.0);
-    let b = ControllerBuilder::new(VelocityResolved::new(3)).task("main", main);
+    // The insertion forms alone, with the paper's QP: the conflict damping (on by default)
+    // relaxes the inserted task once it conflicts, which is tested in `live_loop` and the sim
+    // crate's `chatter` tests.
+    let b = ControllerBuilder::new(VelocityResolved::new(3))
+        .conflict_damping(ConflictDamping::off())
+        .task("main", main);
     let mut ctl = match with_second {
         None => b
             .build::<ActiveSetSolver, _>(

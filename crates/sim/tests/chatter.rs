@@ -1,33 +1,21 @@
 //! Chattering in conflicts (issue 15): the paper's Panda scenario plus a joint posture task, with
 //! random schedules of insert / remove / swap events whose transitions overlap. Where two soft
 //! tasks' rows turn antiparallel, a dear slack (`l = 1000`) used to make the command flip sign
-//! every step; the controller's alignment-dependent slack weight
-//! ([`cbf_core::ConflictDamping::recommended`], not yet the default) keeps it smooth and within
-//! the Panda's velocity limits.
+//! every step; the controller's conflict damping ([`cbf_core::ConflictDamping::recommended`],
+//! the default) keeps it smooth and within the Panda's velocity limits.
 //!
-//! The comparison table of the candidate cures over 200 schedules:
+//! The comparison table of the candidate cures over 200 schedules (the crate docs of `cbf-core`,
+//! *Conflicts and chattering*, quote it):
 //! `cargo test --release -p sim --test chatter -- --ignored --nocapture` (set
-//! `CHATTER_SCHEDULES` for another count). Measured 2026-12-16 (columns: runs that chatter,
-//! largest `|u|` in rad/s, the paper run's `|h_position(29.9 s)|`):
-//!
-//! | slack weight                          | chatter   | max `\|u\|` | paper `\|h_p\|` |
-//! |---------------------------------------|-----------|-------------|-----------------|
-//! | `l = 1000`, no rule                   | 126 / 200 | 92          | 7.2e-4          |
-//! | `l = 100`, no rule                    | 68        | 50          | 7.4e-4          |
-//! | `l = 10`, no rule                     | 44        | 26          | 1.6e-3          |
-//! | `l = 1`, no rule                      | 10        | 5.9         | 5.7e-3          |
-//! | rule, floor 1e-2, onset 1             | 48        | 25          | 1.1e-3          |
-//! | rule, floor 1e-3, onset 1             | 17        | 9.9         | 2.4e-3          |
-//! | rule, floor 1e-4, onset 1             | 0         | 2.43        | 5.0e-3          |
-//! | rule, floor 1e-4, onset 0.5           | 1         | 6.8         | 2.3e-3          |
-//! | rule, floor 1e-4, onset 0.7           | 0         | 2.39        | 3.4e-3          |
-//! | rule, floor 1e-4, onset 0.6 (recommended) | 0         | 2.37        | 2.9e-3          |
+//! `CHATTER_SCHEDULES` for another count and `CHATTER_ONLY` to keep the candidates whose name
+//! contains it).
 
 #![allow(clippy::print_stdout)] // the ignored test prints its table
 
 use std::time::Instant;
 
 use cbf_core::{ChatterDetector, ConflictDamping};
+use robot_kin::panda::{ACCELERATION_LIMITS, JERK_LIMITS};
 use sim::build::build;
 use sim::scenario::{
     default_scenario, Event, EventAction, ProfileSpec, Scenario, Target, TaskDef, TaskParams,
@@ -275,6 +263,7 @@ fn run(s: &Scenario, damping: ConflictDamping) -> Outcome {
         assert!(limits > 0.0, "joint limits broken at t = {t}: h = {limits}");
         det.push(t, ctl.u()).unwrap();
         if cos_at_first.is_none() && det.max_reversals() > 0 {
+            ctl.measure_conflicts();
             cos_at_first = Some(
                 ctl.reports()
                     .filter_map(|r| r.conflict.map(|c| c.cos))
@@ -356,7 +345,7 @@ fn random_schedules_do_not_chatter() {
 
 /// `|h_visual(9.9 s)|` and `|h_position(29.9 s)|` of the paper's run with slack weight `l` and
 /// the conflict rule `damping` (explicit Euler, as the scenario).
-fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64) {
+fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64, f64) {
     let mut s = default_scenario().load().expect("loads");
     s.l = l;
     let mut built = build(&s, &RunOptions::default()).expect("builds");
@@ -364,9 +353,22 @@ fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64) {
     ctl.set_conflict_damping(damping);
     let mut q = s.q0.clone();
     let (mut hv, mut hp, mut hv19) = (f64::NAN, f64::NAN, f64::NAN);
+    // The largest |du/dt| and |d2u/dt2| of the run against the Panda's limits (ratio).
+    let (mut last_u, mut last_du, mut worst) = (None::<Vec<f64>>, vec![0.0; 7], 0.0_f64);
     for k in 0..s.steps {
         let t = k as f64 * s.dt;
         assert!(ctl.step(&q, t).expect("steps").is_solved());
+        if let Some(prev) = &last_u {
+            for j in 0..7 {
+                let du = (ctl.u()[j] - prev[j]) / s.dt;
+                worst = worst.max(du.abs() / ACCELERATION_LIMITS[j]);
+                if k >= 2 {
+                    worst = worst.max(((du - last_du[j]) / s.dt).abs() / JERK_LIMITS[j]);
+                }
+                last_du[j] = du;
+            }
+        }
+        last_u = Some(ctl.u().to_vec());
         if k == 9900 {
             hv = ctl.report(VISUAL).unwrap().h_min().abs();
         }
@@ -380,7 +382,7 @@ fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64) {
             *qj += s.dt * uj;
         }
     }
-    (hv, hp, hv19)
+    (hv, hp, hv19, worst)
 }
 
 /// The paper's run keeps the accuracy the issue asks for under the recommended rule:
@@ -388,13 +390,15 @@ fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64) {
 /// visual task, on top from 10 to 20 s, stays within 1e-3 does not hold: 1.9e-3 at 19.9 s.)
 #[test]
 fn paper_run_keeps_its_accuracy() {
-    let (hv, hp, hv19) = paper_accuracy(1000.0, ConflictDamping::recommended());
+    let (hv, hp, hv19, limits) = paper_accuracy(1000.0, ConflictDamping::recommended());
     assert!(hv <= 1e-3, "|h_visual(9.9 s)| = {hv}");
     assert!(hp <= 3e-3, "|h_position(29.9 s)| = {hp}");
-    assert!(hv19 < 3e-3, "|h_visual(19.9 s)| = {hv19}");
-    // Without the rule (the builder's default) the run is the paper run as it was.
-    let (hv, hp, hv19) = paper_accuracy(1000.0, ConflictDamping::off());
+    assert!(hv19 <= 1e-3, "|h_visual(19.9 s)| = {hv19}");
+    assert!(limits <= 1.0, "the Panda's limits: {limits} of the largest");
+    // Without the rule the run is the paper run as it was.
+    let (hv, hp, hv19, limits) = paper_accuracy(1000.0, ConflictDamping::off());
     assert!(hv <= 2e-4 && hp <= 1e-3 && hv19 <= 1e-3, "{hv} {hp} {hv19}");
+    assert!(limits <= 1.0, "{limits}");
 }
 
 /// The comparison of the candidate cures on the same 200 schedules (and cases A and B).
@@ -405,28 +409,85 @@ fn compare_candidates() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(200);
-    let d = |f, o| ConflictDamping::new(f, o).unwrap();
+    let d = |f, o, r| ConflictDamping::new(f, o, r).unwrap();
     let candidates: Vec<(String, f64, ConflictDamping)> = vec![
         ("l=1000, off".into(), 1000.0, ConflictDamping::off()),
         ("l=100, off".into(), 100.0, ConflictDamping::off()),
         ("l=10, off".into(), 10.0, ConflictDamping::off()),
         ("l=1, off".into(), 1.0, ConflictDamping::off()),
-        ("floor 1e-2 onset 1".into(), 1000.0, d(1e-2, 1.0)),
-        ("floor 1e-3 onset 1".into(), 1000.0, d(1e-3, 1.0)),
-        ("floor 1e-4 onset 1".into(), 1000.0, d(1e-4, 1.0)),
-        ("floor 1e-4 onset .5".into(), 1000.0, d(1e-4, 0.5)),
-        ("floor 1e-4 onset .7".into(), 1000.0, d(1e-4, 0.7)),
         (
-            "floor 1e-4 onset .6 (recommended)".into(),
+            "floor 1e-2 onset 1".into(),
+            1000.0,
+            d(1e-2, 1.0, f64::INFINITY),
+        ),
+        (
+            "floor 1e-3 onset 1".into(),
+            1000.0,
+            d(1e-3, 1.0, f64::INFINITY),
+        ),
+        (
+            "floor 1e-4 onset 1".into(),
+            1000.0,
+            d(1e-4, 1.0, f64::INFINITY),
+        ),
+        (
+            "floor 1e-5 onset 1".into(),
+            1000.0,
+            d(1e-5, 1.0, f64::INFINITY),
+        ),
+        (
+            "floor 1e-6 onset 0.5".into(),
+            1000.0,
+            d(1e-6, 0.5, f64::INFINITY),
+        ),
+        (
+            "floor 1e-6 onset 0.8".into(),
+            1000.0,
+            d(1e-6, 0.8, f64::INFINITY),
+        ),
+        (
+            "floor 1e-7 onset 1".into(),
+            1000.0,
+            d(1e-7, 1.0, f64::INFINITY),
+        ),
+        (
+            "floor 1e-6 onset 1".into(),
+            1000.0,
+            d(1e-6, 1.0, f64::INFINITY),
+        ),
+        (
+            "floor 1e-6 onset 1 rate 3".into(),
+            1000.0,
+            d(1e-6, 1.0, 3.0),
+        ),
+        (
+            "floor 1e-6 onset 1 rate 5".into(),
+            1000.0,
+            d(1e-6, 1.0, 5.0),
+        ),
+        (
+            "floor 1e-6 onset 1 rate 20 ".into(),
+            1000.0,
+            d(1e-6, 1.0, 20.0),
+        ),
+        (
+            "floor 1e-6 onset 1 rate 10".into(),
+            1000.0,
+            d(1e-6, 1.0, 10.0),
+        ),
+        (
+            "floor 1e-6 onset 1 rate 50 (recommended)".into(),
             1000.0,
             ConflictDamping::recommended(),
         ),
     ];
     println!(
-        "| candidate | chattering runs / {n} | max reversals | runs over Panda limits | largest |u| rad/s | A: rev, max|u| | B: rev, max|u| | top |h| median | top |h| max | paper |h_v(9.9)|, |h_v(19.9)|, |h_p(29.9)| | step us |"
+        "| candidate | chattering runs / {n} | max reversals | runs over Panda limits | largest |u| rad/s | A: rev, max|u| | B: rev, max|u| | top |h| median | top |h| max | paper |h_v(9.9)|, |h_v(19.9)|, |h_p(29.9)| | paper du/dt, d2u/dt2 / Panda limit | step us |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
-    for (name, l, damping) in candidates {
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    // CHATTER_ONLY=text keeps the candidates whose name contains it.
+    let only = std::env::var("CHATTER_ONLY").unwrap_or_default();
+    for (name, l, damping) in candidates.into_iter().filter(|c| c.0.contains(&only)) {
         let with_l = |mut s: Scenario| {
             s.l = l;
             s
@@ -447,11 +508,11 @@ fn compare_candidates() {
             tops.push(out.top_h);
         }
         tops.sort_by(f64::total_cmp);
-        let (hv, hp, hv19) = paper_accuracy(l, damping);
+        let (hv, hp, hv19, limits) = paper_accuracy(l, damping);
         let a = run(&with_l(case_a()), damping);
         let b = run(&with_l(case_b()), damping);
         println!(
-            "| {name} | {chatter} | {max_rev} | {over} | {max_u:.3} | {}, {:.3} | {}, {:.3} | {:.2e} | {:.2e} | {hv:.2e}, {hv19:.2e}, {hp:.2e} | {:.2} |",
+            "| {name} | {chatter} | {max_rev} | {over} | {max_u:.3} | {}, {:.3} | {}, {:.3} | {:.2e} | {:.2e} | {hv:.2e}, {hv19:.2e}, {hp:.2e} | {limits:.2} | {:.2} |",
             a.reversals,
             a.max_u,
             b.reversals,
