@@ -15,7 +15,7 @@ use priority::{
     Event, InsertionForm, Profile, Schedule, ScheduleSpec, Slot, TaskSet, TransitionMethod,
 };
 use qp_backends::{AnySettings, AnySolver, Backend};
-use robot_kin::{Camera, KinematicsCache, SerialChain};
+use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
 /// The controller type every scenario runs.
 pub type ScenarioController = Controller<RobotSystem, AnySolver, Schedule>;
@@ -115,12 +115,6 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
         let field = |f: &str| format!("tasks[{i}].{f}");
         let bad = |f: &str, e| scenario.error(field(f), Problem::Controller(e));
         let gamma = ClassK::linear(task.alpha).map_err(|e| bad("alpha", e))?;
-        let tool = |offset: &[f64; 3]| {
-            IsometryMatrix3::from_parts(
-                Translation3::new(offset[0], offset[1], offset[2]),
-                Rotation3::identity(),
-            )
-        };
         builder = match &task.kind {
             TaskParams::JointLimits => {
                 let limits = joint_limits(&chain, task.gain, gamma).map_err(|e| bad("gain", e))?;
@@ -142,7 +136,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
                 builder.task(&task.name, criticality(task.safety, output, barrier, gamma))
             }
             TaskParams::EePosition { target, offset } => {
-                let frame = chain.tip_frame().offset_by(tool(offset));
+                let frame = point_on_tip(&chain, offset);
                 let barrier =
                     Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", e))?;
                 builder.task(
@@ -155,7 +149,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
                 radius,
                 offset,
             } => {
-                let frame = chain.tip_frame().offset_by(tool(offset));
+                let frame = point_on_tip(&chain, offset);
                 let barrier = cbf_core::BallSet::new(center.to_vec(), *radius, task.gain)
                     .map_err(|e| bad("radius", e))?;
                 builder.task(
@@ -169,11 +163,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
                 point,
                 target,
             } => {
-                let mount = IsometryMatrix3::from_parts(
-                    Translation3::new(camera_xyz[0], camera_xyz[1], camera_xyz[2]),
-                    Rotation3::from_euler_angles(camera_rpy[0], camera_rpy[1], camera_rpy[2]),
-                );
-                let camera = Camera::new(chain.tip_frame().offset_by(mount));
+                let camera = camera_on_tip(&chain, camera_xyz, camera_rpy);
                 let world = Point3::new(point[0], point[1], point[2]);
                 camera.project(&cache, &world).map_err(|e| match e {
                     robot_kin::KinError::PointNotInFront { depth } => {
@@ -206,6 +196,23 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
         panda: scenario.robot == RobotSource::Panda,
         limits,
     })
+}
+
+/// The controlled point of a position or keep-set task: `offset` (m) in the tip frame.
+pub(crate) fn point_on_tip(chain: &SerialChain, offset: &[f64; 3]) -> Frame {
+    chain.tip_frame().offset_by(IsometryMatrix3::from_parts(
+        Translation3::new(offset[0], offset[1], offset[2]),
+        Rotation3::identity(),
+    ))
+}
+
+/// The camera of a visual task: mounted at `xyz` (m), `rpy` (rad) in the tip frame.
+pub(crate) fn camera_on_tip(chain: &SerialChain, xyz: &[f64; 3], rpy: &[f64; 3]) -> Camera {
+    let mount = IsometryMatrix3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    );
+    Camera::new(chain.tip_frame().offset_by(mount))
 }
 
 /// The limits the summary checks the commands against: each list of `[robot.limits]` where the
@@ -252,7 +259,8 @@ fn criticality<O, B: Barrier>(safety: bool, output: O, barrier: B, gamma: ClassK
     }
 }
 
-fn chain(scenario: &Scenario) -> Result<SerialChain, ScenarioError> {
+/// The kinematic chain of `scenario`'s robot (the built-in Panda or its URDF).
+pub(crate) fn chain(scenario: &Scenario) -> Result<SerialChain, ScenarioError> {
     match &scenario.robot {
         RobotSource::Panda => Ok(SerialChain::panda()),
         RobotSource::Urdf { path, base, tip } => {

@@ -44,6 +44,9 @@
 //!   or a scenario's `[robot.limits]` table);
 //! * [`plot::Figure`] (`fig3.png`, `fig3.svg`): `h` (top), `u` (middle), `delta` (bottom), a
 //!   vertical line per event, drawn with an embedded font;
+//! * [`replay`] (`replay.html`): the run in 3-D in a browser, one self-contained page of
+//!   decimated frames (the trace's numbers at those rows) and the geometry of every task;
+//!   `scenario.toml` records the scenario's text, so that `cbf replay DIR` can rebuild it;
 //! * [`output::Staging`]: the output directory is created if missing and never replaced or
 //!   emptied; only the files of [`simulate::OUTPUT_FILES`] (and the CLI's `--dump-qps` file) are
 //!   written, each to a temporary file next to it that is flushed to disk and renamed over the
@@ -74,7 +77,7 @@
 //! let options = RunOptions { timing: true, ..RunOptions::default() };
 //! let output = run_scenario(&scenario, &options, &mut NoObserver)?;
 //! assert_eq!(output.summary.franka_limits_ok, Some(true));
-//! write_outputs("out".as_ref(), &scenario, &output, &OutputOptions { plot: true })?;
+//! write_outputs("out".as_ref(), &scenario, &output, &OutputOptions { plot: true, replay: true })?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -86,6 +89,7 @@ pub mod limits;
 pub mod output;
 pub mod plot;
 pub mod qp_file;
+pub mod replay;
 pub mod scenario;
 pub mod simulate;
 pub mod summary;

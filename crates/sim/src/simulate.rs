@@ -8,6 +8,7 @@
 use crate::build::{build, Built};
 use crate::output::{OutputError, Staging};
 use crate::plot::{Figure, PlotError};
+use crate::replay::{replay_html, ReplayError, REPLAY_FILE, SCENARIO_FILE};
 use crate::scenario::{
     EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError, SwitchSpec, TaskParams,
 };
@@ -335,11 +336,13 @@ fn h_unit(kind: &TaskParams) -> &'static str {
     }
 }
 
-/// What to write besides the trace and the summary.
+/// What to write besides the trace, the summary and the scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct OutputOptions {
     /// Draw fig3.png and fig3.svg.
     pub plot: bool,
+    /// Write replay.html (the 3-D replay, [`crate::replay`]).
+    pub replay: bool,
 }
 
 /// An output that could not be produced.
@@ -352,17 +355,29 @@ pub enum WriteError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// The replay could not be made.
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
 }
 
 /// Size of fig3.png in pixels (and of fig3.svg in user units).
 pub const FIGURE_SIZE: (u32, u32) = (1400, 1900);
 
 /// The files a run writes into its output directory, and the only ones it ever replaces there
-/// (`fig3.png` and `fig3.svg` only with [`OutputOptions::plot`]). Every other file of the
-/// directory is left alone.
-pub const OUTPUT_FILES: [&str; 4] = ["trace.csv", "summary.json", "fig3.png", "fig3.svg"];
+/// (`fig3.png` and `fig3.svg` only with [`OutputOptions::plot`], `replay.html` only with
+/// [`OutputOptions::replay`]; `scenario.toml` is the scenario's TOML text as it was read).
+/// Every other file of the directory is left alone.
+pub const OUTPUT_FILES: [&str; 6] = [
+    "trace.csv",
+    "summary.json",
+    "fig3.png",
+    "fig3.svg",
+    REPLAY_FILE,
+    SCENARIO_FILE,
+];
 
-/// Writes `trace.csv`, `summary.json` and (with `plot`) `fig3.png` and `fig3.svg` into `dir`,
+/// Writes `trace.csv`, `summary.json`, `scenario.toml`, (with `plot`) `fig3.png` and
+/// `fig3.svg`, and (with `replay`) `replay.html` into `dir`,
 /// creating it and its parents if missing: [`stage_outputs`] and [`Staging::commit`]. No other
 /// file of `dir` is touched; on failure the previous outputs are left as they were.
 ///
@@ -394,12 +409,25 @@ pub fn stage_outputs(
     output: &RunOutput,
     options: &OutputOptions,
 ) -> Result<(), WriteError> {
-    let [trace, summary, png, svg] = OUTPUT_FILES.map(|name| dir.join(name));
+    let [trace, summary, png, svg, replay, toml] = OUTPUT_FILES.map(|name| dir.join(name));
     staging.write(&trace, |w| output.trace.write_csv(w))?;
     staging.write(&summary, |w| {
         serde_json::to_writer_pretty(&mut *w, &output.summary)?;
         io::Write::write_all(w, b"\n")
     })?;
+    staging.write(&toml, |w| {
+        io::Write::write_all(w, scenario.source.as_bytes())
+    })?;
+    let s = &output.summary;
+    let title = format!(
+        "{}: switch = {}, insertion = {}, backend = {}",
+        s.scenario, s.switch, s.insertion, s.backend
+    );
+    if options.replay {
+        let name = trace.display().to_string();
+        let page = replay_html(scenario, &output.trace, &name, &title)?;
+        staging.write(&replay, |w| io::Write::write_all(w, page.as_bytes()))?;
+    }
     if options.plot {
         let events = scenario
             .events
@@ -414,11 +442,6 @@ pub fn stage_outputs(
                 (e.t, label)
             })
             .collect();
-        let s = &output.summary;
-        let title = format!(
-            "{}: switch = {}, insertion = {}, backend = {}",
-            s.scenario, s.switch, s.insertion, s.backend
-        );
         let figure =
             Figure::from_trace(&title, &output.trace, &output.h_units, &output.soft, events);
         for (target, svg) in [(&png, false), (&svg, true)] {

@@ -51,6 +51,9 @@ pub struct EventSummary {
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
+    /// The directory the scenario's relative paths (a URDF) resolve against, absolute; `cbf
+    /// replay` reads the recorded `scenario.toml` against it.
+    pub scenario_dir: String,
     /// QP backend used.
     pub backend: String,
     /// Priority transition method used (`jump`, `linear`, `rotate`).
@@ -195,6 +198,10 @@ impl Summary {
         let mut times: Vec<f64> = (0..steps).map(|k| trace.step_us(k)).collect();
         Summary {
             scenario: scenario.name.clone(),
+            scenario_dir: std::path::absolute(&scenario.base_dir)
+                .unwrap_or_else(|_| scenario.base_dir.clone())
+                .display()
+                .to_string(),
             backend: facts.backend.to_owned(),
             switch: facts.switch,
             insertion: facts.insertion,

@@ -187,6 +187,96 @@ impl Trace {
     }
 }
 
+/// A `trace.csv` that cannot be read back: the 1-based line and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("line {line}: {problem}")]
+pub struct CsvError {
+    /// 1-based line of the file (1 = the header).
+    pub line: usize,
+    /// What is wrong there.
+    pub problem: String,
+}
+
+impl Trace {
+    /// Reads back the CSV of [`Trace::write_csv`]: the header must have its columns in order
+    /// (`t`, `q0..`, `u0..` as many, `h_NAME..`, `delta_NAME..` of the same names, the three
+    /// solver columns), every row as many fields, each a finite number.
+    ///
+    /// # Errors
+    /// [`CsvError`] naming the line: an empty file, a header of another layout, a short or long
+    /// row, a field that is not a finite number.
+    pub fn from_csv(text: &str) -> Result<Self, CsvError> {
+        let at = |line: usize, problem: String| CsvError { line, problem };
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines
+            .next()
+            .ok_or_else(|| at(1, "empty file, expected the header row".into()))?
+            .split(',')
+            .collect();
+        let count = |prefix: &str, from: usize| {
+            header[from.min(header.len())..]
+                .iter()
+                .take_while(|c| c.starts_with(prefix))
+                .count()
+        };
+        let bad_header = |what: &str| at(1, format!("not a trace.csv header: {what}"));
+        if header.first() != Some(&"t") {
+            return Err(bad_header("the first column is not 't'"));
+        }
+        let n = count("q", 1);
+        let q_ok = (0..n).all(|j| header[1 + j] == format!("q{j}"));
+        let u_ok = (0..n).all(|j| header.get(1 + n + j) == Some(&format!("u{j}").as_str()));
+        if n == 0 || !q_ok || !u_ok {
+            return Err(bad_header(
+                "expected columns q0.. and as many u0.. after 't'",
+            ));
+        }
+        let m = count("h_", 1 + 2 * n);
+        let names: Vec<String> = header[1 + 2 * n..1 + 2 * n + m]
+            .iter()
+            .map(|c| c["h_".len()..].to_owned())
+            .collect();
+        let expected_tail: Vec<String> = names
+            .iter()
+            .map(|t| format!("delta_{t}"))
+            .chain(["solver_iterations", "solve_us", "step_us"].map(str::to_owned))
+            .collect();
+        if header[1 + 2 * n + m..] != expected_tail[..] {
+            return Err(bad_header(
+                "expected h_NAME.., delta_NAME.. of the same names, solver_iterations, solve_us, step_us",
+            ));
+        }
+        let rows: Vec<(usize, &str)> = lines
+            .enumerate()
+            .map(|(i, l)| (i + 2, l))
+            .filter(|(_, l)| !l.is_empty())
+            .collect();
+        let mut trace = Trace::new(n, names, rows.len());
+        let width = trace.width;
+        for (line, row) in rows {
+            let fields: Vec<&str> = row.split(',').collect();
+            if fields.len() != width {
+                return Err(at(
+                    line,
+                    format!("{} fields, the header has {width}", fields.len()),
+                ));
+            }
+            for (c, field) in fields.iter().enumerate() {
+                match field.trim().parse::<f64>() {
+                    Ok(v) if v.is_finite() => trace.data.push(v),
+                    _ => {
+                        return Err(at(
+                            line,
+                            format!("column '{}': '{field}' is not a finite number", header[c]),
+                        ))
+                    }
+                }
+            }
+        }
+        Ok(trace)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -232,6 +322,22 @@ mod tests {
             Some("0.5,0.6,-0.2,1,1,0.3,-0.5,0,0.25,3,1.250,2.500")
         );
         assert_eq!(lines.next(), None);
+    }
+
+    #[test]
+    fn csv_reads_back_exactly_and_bad_files_name_the_line() {
+        let trace = two_step_trace();
+        let mut bytes = Vec::new();
+        trace.write_csv(&mut bytes).expect("in-memory write");
+        let text = String::from_utf8(bytes).expect("utf-8");
+        assert_eq!(Trace::from_csv(&text), Ok(trace));
+        let line = |text: &str| Trace::from_csv(text).expect_err("refused").line;
+        assert_eq!(line(""), 1);
+        assert_eq!(line("t,x\n"), 1);
+        assert_eq!(line(&text.replace("delta_goal", "delta_other")), 1);
+        assert_eq!(line(&text.replace("0.6,-0.2", "0.6")), 3);
+        assert_eq!(line(&text.replace("0.6,-0.2", "0.6,NaN")), 3);
+        assert_eq!(line(&text.replace("0.6,-0.2", "0.6,abc")), 3);
     }
 
     #[test]

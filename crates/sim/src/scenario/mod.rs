@@ -30,6 +30,9 @@ pub struct Scenario {
     pub name: String,
     /// Where it came from, as error messages spell it (a path, or `embedded:NAME`).
     pub origin: String,
+    /// The TOML text it was read from, which `cbf run` records as `scenario.toml` (a scenario
+    /// changed in code after loading no longer matches it).
+    pub source: String,
     /// Directory that relative paths (a URDF) are resolved against.
     pub base_dir: PathBuf,
     /// Control period, s.

@@ -68,6 +68,7 @@ pub(super) fn parse(
     Ok(Scenario {
         name: file.name.unwrap_or_else(|| default_name.to_owned()),
         origin: origin.to_owned(),
+        source: text.to_owned(),
         base_dir,
         dt,
         duration,

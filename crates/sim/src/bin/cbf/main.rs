@@ -10,6 +10,7 @@ mod bench;
 mod fail;
 mod kin;
 mod qp;
+mod replay;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -26,8 +27,11 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Run a closed-loop scenario and write trace.csv, summary.json, fig3.png and fig3.svg.
+    /// Run a closed-loop scenario and write trace.csv, summary.json, scenario.toml, fig3.png,
+    /// fig3.svg and replay.html.
     Run(run::RunArgs),
+    /// Rebuild replay.html (the run in 3-D in a browser) from a run's output directory.
+    Replay(replay::ReplayArgs),
     /// Work with single QPs.
     Qp {
         #[command(subcommand)]
@@ -43,6 +47,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::run(&args),
+        Command::Replay(args) => replay::replay(&args),
         Command::Qp {
             command: qp::QpCommand::Solve(args),
         } => qp::solve(&args),

@@ -1,4 +1,5 @@
-//! `cbf run [SCENARIO.toml] [--out DIR] [--backend NAME] [--switch jump|linear|rotate] [--dump-qps FILE]`.
+//! `cbf run [SCENARIO.toml] [--out DIR] [--backend NAME] [--switch jump|linear|rotate] [--dump-qps FILE]
+//! [--no-plot] [--no-replay]`.
 
 use crate::fail::Failure;
 use clap::builder::PossibleValuesParser;
@@ -22,10 +23,12 @@ pub struct RunArgs {
     /// Section IV experiment) runs.
     scenario: Option<PathBuf>,
     /// Output directory, created (with its parents) if missing. The run writes trace.csv,
-    /// summary.json, fig3.png and fig3.svg there and touches no other file: each is written to a
+    /// summary.json, scenario.toml (the scenario's text), fig3.png, fig3.svg and replay.html
+    /// (the run in 3-D in a browser) there and touches no other file: each is written to a
     /// hidden temporary file next to it, flushed to disk, and renamed over the old one only once
     /// every output of the run is complete, so a run that fails or is killed leaves the previous
-    /// outputs whole. With --no-plot, fig3.png and fig3.svg of an earlier run stay as they were.
+    /// outputs whole. With --no-plot, fig3.png and fig3.svg of an earlier run stay as they were,
+    /// with --no-replay its replay.html.
     /// A DIR that is not a directory or cannot be written is refused before the run (exit 2).
     #[arg(long, value_name = "DIR", default_value = "out", verbatim_doc_comment)]
     out: PathBuf,
@@ -52,6 +55,9 @@ pub struct RunArgs {
     /// Skip fig3.png and fig3.svg.
     #[arg(long)]
     no_plot: bool,
+    /// Skip replay.html (the 3-D replay; `cbf replay DIR` makes it later from the outputs).
+    #[arg(long)]
+    no_replay: bool,
     /// Write 0 in the timing columns (solve_us, step_us) so that trace.csv is byte-identical
     /// between runs of the same scenario.
     #[arg(long)]
@@ -141,6 +147,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         &output,
         &OutputOptions {
             plot: !args.no_plot,
+            replay: !args.no_replay,
         },
     )
     .map_err(Failure::runtime)?;
