@@ -98,12 +98,19 @@ fn run_writes_the_cli_files_and_a_replayable_qp_dump() {
             "fig3.png",
             "fig3.svg",
             "qps.jsonl",
+            "replay.html",
+            "scenario.toml",
             "summary.json",
             "thesis.tex",
             "trace.csv"
         ]
     );
     assert_eq!(fs::read(out.join("thesis.tex")).expect("thesis"), thesis);
+    assert_eq!(
+        fs::read_to_string(out.join("scenario.toml")).expect("scenario"),
+        CONFLICT,
+        "the scenario recorded as it was read"
+    );
     let png = fs::read(out.join("fig3.png")).expect("png");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 
@@ -218,6 +225,8 @@ fn out_dot_and_missing_directories() {
             "a",
             "conflict-0.5.toml",
             "notes.txt",
+            "replay.html",
+            "scenario.toml",
             "summary.json",
             "trace.csv"
         ]
@@ -231,8 +240,11 @@ fn out_dot_and_missing_directories() {
     assert_eq!(dumped.lines().count(), 501, "one QP per step");
 
     let nested = dir.join("x/y/out");
-    run_conflict(&nested, &["--no-plot"]);
-    assert_eq!(listing(&nested), ["summary.json", "trace.csv"]);
+    run_conflict(&nested, &["--no-plot", "--no-replay"]);
+    assert_eq!(
+        listing(&nested),
+        ["scenario.toml", "summary.json", "trace.csv"]
+    );
     fs::remove_dir_all(&dir).expect("cleanup");
 }
 
@@ -260,7 +272,11 @@ fn failed_and_killed_runs_keep_the_previous_outputs() {
         String::from_utf8_lossy(&first.stderr)
     );
     let before = snapshot(&out);
-    assert_eq!(before.len(), 5, "trace, summary, two figures, the dump");
+    assert_eq!(
+        before.len(),
+        7,
+        "trace, summary, scenario, two figures, the replay, the dump"
+    );
     let unchanged = |what: &str| {
         assert!(
             snapshot(&out) == before,
@@ -634,6 +650,292 @@ fn a_urdf_robot_is_checked_against_its_own_limits() {
         );
         assert_eq!(v["limit"].as_f64(), Some(expected.4), "{name}: {v}");
         eprintln!("{name}: first violation {v}");
+    }
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+/// The JSON embedded in a replay page.
+fn replay_data(page: &str) -> Value {
+    let start = page
+        .find(r#"<script type="application/json" id="cbf-data">"#)
+        .expect("the data element");
+    let body = &page[start..];
+    let body = &body[body.find('>').expect("tag end") + 1..];
+    let body = &body[..body.find("</script>").expect("the data's end")];
+    serde_json::from_str(body).expect("the page's data is JSON")
+}
+
+/// `cbf run` writes replay.html with the trace's own numbers at the frames (q, u, h, delta, every
+/// 20th row of 1 kHz and the last), the task geometry and the events; `cbf replay DIR` rebuilds
+/// the same bytes from trace.csv and scenario.toml, and for a run without scenario.toml (an
+/// older run) from the embedded scenario its summary names; `--out FILE` writes elsewhere. Bad
+/// directories give one line naming the file, exit 2, no panic.
+#[test]
+fn replay_pages_hold_the_trace_and_are_rebuilt_by_cbf_replay() {
+    let dir = scratch("replay");
+    let out = dir.join("out");
+    run_conflict(&out, &["--no-plot", "--no-timing"]);
+    let page = fs::read_to_string(out.join("replay.html")).expect("replay.html");
+    assert!(!page.contains("src=\"http"), "no external script");
+    assert!(!page.contains("@DATA@") && !page.contains("@JS@"));
+    let data = replay_data(&page);
+    let trace_text = fs::read_to_string(out.join("trace.csv")).expect("trace");
+    let rows: Vec<Vec<f64>> = trace_text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    let frames = &data["frames"];
+    let t = frames["t"].as_array().expect("t");
+    assert_eq!(t.len(), 501, "10 s at 50 frames per second, both ends");
+    for (i, t) in t.iter().enumerate() {
+        let k = (i * 20).min(rows.len() - 1);
+        let row = &rows[k];
+        assert_eq!(t.as_f64(), Some(row[0]));
+        let column = |key: &str, from: usize, len: usize| {
+            let got: Vec<f64> = serde_json::from_value(frames[key][i].clone()).expect(key);
+            assert_eq!(got, row[from..from + len], "{key} at row {k}");
+        };
+        column("q", 1, 7);
+        column("u", 8, 7);
+        column("h", 15, 3);
+        column("delta", 18, 3);
+    }
+    assert_eq!(data["robot"]["links"].as_array().expect("links").len(), 9);
+    assert_eq!(data["tasks"][1]["kind"], "ee_position");
+    assert_eq!(
+        data["tasks"][1]["target"][0],
+        serde_json::json!([0.4, 0.15, 0.5])
+    );
+    assert_eq!(data["events"][2]["label"], "swap left / right");
+
+    // cbf replay gives the same page, here or at --out.
+    let replayed = dir.join("elsewhere/again.html");
+    let result = cbf(&["replay", path_str(&out), "--out", path_str(&replayed)]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert!(
+        fs::read_to_string(&replayed).expect("again") == page,
+        "same page"
+    );
+    // An older run without scenario.toml: the embedded scenario of its summary.
+    fs::remove_file(out.join("scenario.toml")).expect("rm");
+    fs::remove_file(out.join("replay.html")).expect("rm");
+    let result = cbf(&["replay", path_str(&out)]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert!(fs::read_to_string(out.join("replay.html")).expect("page") == page);
+
+    // Bad input: exit 2, one line naming the file.
+    let refused = |target: &Path, names: &str| {
+        let result = cbf(&["replay", path_str(target)]);
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(
+            stderr.starts_with("cbf: error: ") && stderr.contains(names),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        stderr.into_owned()
+    };
+    refused(&dir.join("missing"), "missing");
+    let empty = dir.join("empty");
+    fs::create_dir(&empty).expect("empty dir");
+    refused(&empty, "trace.csv");
+    let broken = dir.join("broken");
+    fs::create_dir(&broken).expect("dir");
+    fs::write(broken.join("trace.csv"), {
+        let (head, rest) = trace_text.split_once('\n').expect("rows");
+        format!("{head}\n{}", rest.replacen(',', ";", 3))
+    })
+    .expect("write");
+    fs::write(broken.join("scenario.toml"), CONFLICT).expect("write");
+    let e = refused(&broken, "trace.csv: line ");
+    assert!(e.contains("line 2:"), "{e}");
+    fs::write(broken.join("trace.csv"), "t,q0\n").expect("write");
+    refused(&broken, "trace.csv: line 1");
+    // A trace of another scenario (other tasks), and no scenario at all.
+    fs::write(broken.join("trace.csv"), &trace_text).expect("write");
+    let paper = include_str!("../scenarios/paper-fig3.toml");
+    fs::write(broken.join("scenario.toml"), paper).expect("write");
+    refused(&broken, "does not match the scenario");
+    fs::remove_file(broken.join("scenario.toml")).expect("rm");
+    refused(&broken, "scenario.toml");
+    fs::write(broken.join("scenario.toml"), "dt = [").expect("write");
+    refused(&broken, "scenario.toml");
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+
+/// Opens `url` in headless Chromium at 1400 x 900: the DOM after the page's scripts ran, its
+/// console output (stderr lines with `:CONSOLE`), and a screenshot at `png`.
+fn chromium(url: &str, png: &Path, profile: &Path) -> (String, Vec<String>) {
+    let output = Command::new(CHROMIUM)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--force-device-scale-factor=1",
+            "--hide-scrollbars",
+            "--window-size=1400,900",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", png.display()))
+        .arg("--dump-dom")
+        .arg(url)
+        .output()
+        .expect("run chromium");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "chromium failed: {stderr}");
+    let console = stderr
+        .lines()
+        .filter(|l| l.contains(":CONSOLE"))
+        .map(str::to_owned)
+        .collect();
+    (
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        console,
+    )
+}
+
+/// The centroid of the pixels of one pure colour (`want`, each channel within 5) in an RGB(A)
+/// PNG, and how many there are: the tip marker is pure magenta, the probe's ring pure cyan,
+/// and nothing else on the page has either colour.
+fn centroid_of(png_path: &Path, want: [u8; 3]) -> (f64, f64, usize) {
+    let decoder = png::Decoder::new(fs::File::open(png_path).expect("screenshot"));
+    let mut reader = decoder.read_info().expect("png header");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("png frame");
+    let channels = info.color_type.samples();
+    assert!(channels >= 3, "an RGB screenshot");
+    let (mut sx, mut sy, mut count) = (0.0, 0.0, 0);
+    for y in 0..info.height as usize {
+        for x in 0..info.width as usize {
+            let p = &buf[(y * info.width as usize + x) * channels..][..3];
+            if p.iter().zip(want).all(|(&a, b)| a.abs_diff(b) <= 5) {
+                sx += x as f64 + 0.5;
+                sy += y as f64 + 0.5;
+                count += 1;
+            }
+        }
+    }
+    let n = count.max(1) as f64;
+    (sx / n, sy / n, count)
+}
+
+/// The default run's replay.html (<= 5 MB) in a real browser, headless Chromium: at t = 0, 15
+/// and 30 s no console message (no JavaScript error), the page is at that time with the tip of
+/// the Rust kinematics for trace.csv's row at that time in its data, and in the screenshot the
+/// tip it drew is where its camera projects that tip (the ring it draws for `#probe=x,y,z`). Skipped, saying so, without
+/// /usr/bin/chromium, unless CBF_REQUIRE_BROWSER=1. The screenshots stay in
+/// target/tmp/replay-screenshots/.
+#[test]
+fn the_replay_draws_the_arm_where_the_kinematics_put_it_in_a_real_browser() {
+    let required = std::env::var("CBF_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
+    if !Path::new(CHROMIUM).exists() {
+        assert!(
+            !required,
+            "CBF_REQUIRE_BROWSER=1 but {CHROMIUM} is missing (apt-get install -y chromium)"
+        );
+        eprintln!("SKIPPED: {CHROMIUM} is missing; the replay was not tested in a browser (apt-get install -y chromium; CBF_REQUIRE_BROWSER=1 makes this a failure)");
+        return;
+    }
+    let dir = scratch("browser");
+    let out = dir.join("out");
+    let result = cbf(&["run", "--out", path_str(&out), "--no-plot", "--no-timing"]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let page = out.join("replay.html");
+    let size = fs::metadata(&page).expect("replay.html").len();
+    assert!(size <= 5_000_000, "replay.html is {size} bytes");
+    let trace =
+        sim::trace::Trace::from_csv(&fs::read_to_string(out.join("trace.csv")).expect("trace"))
+            .expect("trace.csv reads back");
+    let chain = robot_kin::SerialChain::panda();
+    let mut cache = robot_kin::KinematicsCache::new(&chain);
+    let shots = Path::new(env!("CARGO_TARGET_TMPDIR")).join("replay-screenshots");
+    fs::create_dir_all(&shots).expect("screenshot dir");
+
+    let checks: Vec<_> = [0.0, 15.0, 30.0_f64]
+        .into_iter()
+        .map(|t| {
+            let row = (t / 0.001).round() as usize;
+            assert_eq!(trace.t(row), t);
+            chain.forward(trace.q(row), &mut cache).expect("kinematics");
+            let tip = cache.tip_pose().translation.vector;
+            let url = format!(
+                "file://{}#t={t}&probe={},{},{}",
+                page.display(),
+                tip.x,
+                tip.y,
+                tip.z
+            );
+            let png = shots.join(format!("replay-t{t}.png"));
+            let profile = dir.join(format!("profile-{t}"));
+            std::thread::spawn(move || {
+                let (dom, console) = chromium(&url, &png, &profile);
+                (t, tip, png, dom, console)
+            })
+        })
+        .collect();
+    for check in checks {
+        let (t, tip, png, dom, console) = check.join().expect("browser thread");
+        assert!(
+            console.is_empty(),
+            "console output at t = {t}: {console:#?}"
+        );
+        let start = dom
+            .find(r#"<pre id="cbf-probe""#)
+            .expect("the probe element");
+        let body = &dom[start..];
+        let body = &body[body.find('>').expect("tag end") + 1..body.find("</pre>").expect("end")];
+        let probe: Value = serde_json::from_str(&body.replace("&amp;", "&")).expect("probe JSON");
+        assert_eq!(probe["errors"], serde_json::json!([]), "t = {t}");
+        assert_eq!(probe["t"].as_f64(), Some(t));
+        let page_tip: Vec<f64> = serde_json::from_value(probe["tip"].clone()).expect("tip");
+        for (a, b) in page_tip.iter().zip(tip.iter()) {
+            assert!(
+                (a - b).abs() < 2e-6,
+                "the page's tip {page_tip:?} vs {tip:?} at t = {t}"
+            );
+        }
+        // In the screenshot: the tip the page drew from its data (magenta) and the ring (cyan)
+        // the page's camera puts at the projection of the tip of the Rust kinematics.
+        let (x, y, drawn) = centroid_of(&png, [255, 0, 255]);
+        let (px, py, ring) = centroid_of(&png, [0, 255, 255]);
+        let shot = png.display();
+        assert!(
+            drawn >= 40,
+            "the tip marker at t = {t}: {drawn} pixels in {shot}"
+        );
+        assert!(
+            ring >= 60,
+            "the probe ring at t = {t}: {ring} pixels in {shot}"
+        );
+        let miss = (x - px).hypot(y - py);
+        assert!(
+            miss < 1.0,
+            "t = {t}: tip drawn at ({x:.2}, {y:.2}), the kinematics' tip projects to ({px:.2}, {py:.2}); {shot}"
+        );
+        eprintln!("t = {t} s: tip marker at ({x:.2}, {y:.2}) px, projection of the kinematics' tip ({px:.2}, {py:.2}), {miss:.3} px apart; {shot}");
     }
     fs::remove_dir_all(&dir).expect("cleanup");
 }

@@ -8,7 +8,7 @@
 // the tip's axes, each task's controlled point, target, camera pose, image point.
 //
 // URL fragment: `#t=15` seeks to 15 s (paused); `#probe=x,y,z` also reports where the point
-// (x, y, z) of the base frame lands on the screen. `window.cbfReplay` gives the same to scripts,
+// (x, y, z) of the base frame lands on the screen, and rings it in pure cyan. `window.cbfReplay` gives the same to scripts,
 // and #cbf-probe (a hidden <pre>) holds a JSON report of the current frame, for tests.
 (function () {
   'use strict';
@@ -25,8 +25,9 @@
   const timeLabel = document.getElementById('time');
 
   // Colours: one per task (plots and geometry), one per joint (u plot). The tip marker's
-  // magenta is used nowhere else: tests find the drawn tip by it.
+  // magenta and the probe's cyan are used nowhere else: tests find them in screenshots.
   const TIP_COLOR = '#ff00ff';
+  const PROBE_COLOR = '#00ffff';
   const TASK_COLORS = ['#1f77b4', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#17becf', '#bcbd22'];
   const JOINT_COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b',
     '#e377c2', '#7f7f7f', '#bcbd22', '#17becf'];
@@ -211,6 +212,12 @@
     // The tip marker last, opaque, on top of everything.
     const s = toScreen(tip);
     g.beginPath(); g.arc(s.x, s.y, 6, 0, 2 * Math.PI); g.fillStyle = TIP_COLOR; g.fill();
+    // With `#probe=x,y,z`, a pure cyan ring where this camera projects that point: a test puts
+    // the tip of its own kinematics there and finds both in a screenshot.
+    if (state.probe) {
+      const p = toScreen(state.probe);
+      g.beginPath(); g.arc(p.x, p.y, 11, 0, 2 * Math.PI); g.strokeStyle = PROBE_COLOR; g.lineWidth = 3; g.stroke();
+    }
   }
 
   /** The image of each visual task: the point's normalised coordinates s and the target s_d. */
@@ -328,7 +335,8 @@
     const tip = [L[n - 3], L[n - 2], L[n - 1]];
     document.getElementById('cbf-probe').textContent = JSON.stringify({
       t: F.t[state.i], frame: state.i, frames: N, tip, tip_px: project(tip),
-      probe: state.probe, probe_px: state.probe ? project(state.probe) : null, errors,
+      probe: state.probe, probe_px: state.probe ? project(state.probe) : null,
+      viewport: [window.innerWidth, window.innerHeight], errors,
     });
   }
 
@@ -387,7 +395,8 @@
   const legend = document.getElementById('legend');
   legend.innerHTML = `<div class="title"></div>`;
   legend.firstChild.textContent = D.title;
-  const rows = [['#5b6270', `arm (${D.robot.links.length} link frames)`], [TIP_COLOR, `tip ${D.robot.tip}`], ['#f0a030', 'tip path, last 3 s']]
+  // (The swatch of the tip is a shade off TIP_COLOR: the drawn tip stays the only pure magenta.)
+  const rows = [['#5b6270', `arm (${D.robot.links.length} link frames)`], ['#f010f0', `tip ${D.robot.tip}`], ['#f0a030', 'tip path, last 3 s']]
     .concat(D.tasks.filter((t) => t.kind !== 'joint_limits').map((t) => [taskColor(D.tasks.indexOf(t)), `${t.name} (${t.kind})`]));
   for (const [color, text] of rows) {
     const r = document.createElement('div'); r.className = 'row';
