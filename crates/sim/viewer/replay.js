@@ -235,8 +235,9 @@
       g.strokeStyle = '#000'; g.beginPath(); g.moveTo(tx - 6, ty); g.lineTo(tx + 6, ty); g.moveTo(tx, ty - 6); g.lineTo(tx, ty + 6); g.stroke();
       const s = task.s[state.i];
       if (s) { const [sx, sy] = px(s); g.beginPath(); g.arc(sx, sy, 4, 0, 2 * Math.PI); g.fillStyle = taskColor(k); g.fill(); }
-      g.fillStyle = '#333'; g.font = '11px system-ui, sans-serif';
-      g.fillText(task.name + ': s (dot), target (+)', x + 3, y + size + 12);
+      g.fillStyle = '#333'; g.font = '11px system-ui, sans-serif'; g.textAlign = 'right';
+      g.fillText(`${task.name} camera: point \u25cf, target +`, x + size, y + size + 12);
+      g.textAlign = 'left';
       y += size + 22;
     });
   }
