@@ -322,7 +322,10 @@ pub fn replay_html(
     let robot = json!({
         "source": match &scenario.robot {
             RobotSource::Panda => "panda".to_owned(),
-            RobotSource::Urdf { path, .. } => path.display().to_string(),
+            // The file name only: the same page whichever directory the run was started from.
+            RobotSource::Urdf { path, .. } => path
+                .file_name()
+                .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
         },
         "links": chain.link_names().collect::<Vec<_>>(),
         "joints": chain.joint_names(),

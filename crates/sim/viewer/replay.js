@@ -54,6 +54,12 @@
   }
 
   // ---- Camera: orbit about a target point, z up ---------------------------------------------
+  const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const norm = (a) => { const l = Math.hypot(a[0], a[1], a[2]) || 1; return [a[0] / l, a[1] / l, a[2] / l]; };
+  const axpy = (p, s, v) => [p[0] + s * v[0], p[1] + s * v[1], p[2] + s * v[2]];
+
   const cam = { target: [0, 0, 0], az: -0.65, el: 0.42, dist: 2, fov: 0.75 };
   (function frameTheScene() {
     // Centre on the box of every link origin over the run (and the task geometry).
@@ -65,20 +71,16 @@
     }
     for (const task of D.tasks) {
       if (task.world) add(task.world);
-      if (task.center) add(task.center);
+      if (task.center) { add(axpy(task.center, task.radius, [1, 1, 1])); add(axpy(task.center, -task.radius, [1, 1, 1])); }
+      if (task.ghost && task.ghost.length) { const G = task.ghost[0]; for (let j = 0; j < G.length; j += 3) add([G[j], G[j + 1], G[j + 2]]); }
       if (task.target && task.target.length && task.target[0].length === 3) add(task.target[0]);
     }
     add([0, 0, 0]);
     cam.target = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.45 * (lo[2] + hi[2])];
-    const size = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 0.3);
-    cam.dist = 1.45 * size;
+    // Far enough that the box's diagonal about fills the view's height.
+    const diag = Math.max(Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]), 0.4);
+    cam.dist = 0.9 * 0.5 * diag / Math.tan(0.5 * cam.fov);
   })();
-
-  const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-  const norm = (a) => { const l = Math.hypot(a[0], a[1], a[2]) || 1; return [a[0] / l, a[1] / l, a[2] / l]; };
-  const axpy = (p, s, v) => [p[0] + s * v[0], p[1] + s * v[1], p[2] + s * v[2]];
 
   /** The camera's eye and orthonormal basis (right, up, forward), and the focal length in px. */
   function basis() {
@@ -189,7 +191,7 @@
       } else if (task.kind === 'joint_posture') {
         const pts = linkPoints(task.ghost[i]);
         for (let j = 1; j < pts.length; j++) line(pts[j - 1], pts[j], color + '66', 4);
-        label(pts[pts.length - 1], task.name + ' posture', color);
+        label(pts[pts.length - 1], task.name + ' target', color);
       }
     });
 
@@ -346,11 +348,13 @@
   slider.addEventListener('input', () => { state.i = Number(slider.value); state.t = F.t[state.i]; draw(); });
   const marks = document.getElementById('marks');
   const T0 = F.t[0], T1 = Math.max(F.t[N - 1], T0 + 1e-9);
-  for (const e of D.events) {
+  const byTime = new Map(); // events at the same time share one mark
+  for (const e of D.events) byTime.set(e.t, (byTime.has(e.t) ? byTime.get(e.t) + ', ' : '') + e.label);
+  for (const [t, text] of byTime) {
     const m = document.createElement('div');
     m.className = 'mark';
-    m.style.left = `calc(8px + (100% - 16px) * ${(e.t - T0) / (T1 - T0)})`;
-    m.textContent = `${e.label} @ ${e.t} s`;
+    m.style.left = `calc(8px + (100% - 16px) * ${(t - T0) / (T1 - T0)})`;
+    m.textContent = `${text} @ ${t} s`;
     marks.appendChild(m);
   }
   function setPlaying(on) {
