@@ -68,21 +68,28 @@
 //! end of each run; the paper run's Panda column is its largest `|du/dt|` or `|d2u/dt2|` over
 //! the Panda's limit):
 //!
-//! | slack weight                        | chatter   | largest `\|u\|`, rad/s | top `\|h\|` median | paper `\|h_v(19.9 s)\|`, `\|h_p(29.9 s)\|` | paper, of Panda limits |
-//! |-------------------------------------|-----------|--------------------------|----------------------|------------------------------------------------|------------------------|
-//! | `l = 1000`, no rule (the paper)     | 126 / 200 | 92                       | 1.7e-2               | 1.6e-4, 7.2e-4                                 | 0.34                   |
-//! | `l = 100`, no rule                  | 68        | 50                       | 2.2e-2               | 5.6e-4, 7.4e-4                                 | 0.17                   |
-//! | `l = 1`, no rule                    | 10        | 5.9                      | 1.8e-2               | 4.8e-3, 5.7e-3                                 | 0.58                   |
-//! | floor 1e-4, rate unlimited          | 4         | 3.4                      | 3.9e-3               | 1.3e-4, 1.6e-4                                 | 0.89                   |
-//! | floor 1e-6, rate unlimited          | 0         | 1.05                     | 4.1e-3               | 8.1e-5, 1.4e-4                                 | 1.48                   |
-//! | floor 1e-6, rate 10 /s              | 5         | 12                       | 4.1e-3               | 8.1e-5, 1.4e-4                                 | 0.47                   |
-//! | **floor 1e-6, rate 50 /s (default)**| 0         | 1.13                     | 4.1e-3               | 8.1e-5, 1.4e-4                                 | 0.78                   |
+//! | slack weight                         | chatter   | largest `\|u\|`, rad/s | top `\|h\|` median | bottom `\|h\|` median | paper `\|h_v(19.9 s)\|`, `\|h_p(29.9 s)\|` | paper, of Panda limits |
+//! |--------------------------------------|-----------|--------------------------|----------------------|-------------------------|------------------------------------------------|------------------------|
+//! | `l = 1000`, no rule (the paper)      | 126 / 200 | 92                       | 1.7e-2               | 0.30                    | 1.6e-4, 7.2e-4                                 | 0.34                   |
+//! | `l = 100`, no rule                   | 68        | 50                       | 2.2e-2               | 0.32                    | 5.6e-4, 7.4e-4                                 | 0.17                   |
+//! | `l = 1`, no rule                     | 10        | 5.9                      | 1.8e-2               | 0.32                    | 4.8e-3, 5.7e-3                                 | 0.58                   |
+//! | floor 1e-4, rate unlimited           | 4         | 3.4                      | 3.9e-3               | 0.37                    | 1.3e-4, 1.6e-4                                 | 0.89                   |
+//! | floor 1e-6, rate unlimited           | 0         | 1.05                     | 4.1e-3               | 0.41                    | 8.1e-5, 1.4e-4                                 | 1.48                   |
+//! | floor 1e-6, rate 10 /s               | 5         | 12                       | 4.1e-3               | 0.41                    | 8.1e-5, 1.4e-4                                 | 0.47                   |
+//! | **floor 1e-6, rate 50 /s (default)** | 0         | 1.13                     | 4.1e-3               | 0.41                    | 8.1e-5, 1.4e-4                                 | 0.78                   |
 //!
 //! Over 1,000 schedules the default leaves 0 chattering and 0 over the Panda's velocity limits
 //! (largest `|u|` 1.51 rad/s). The first version of the rule lowered every slack weight by one
 //! common factor: 0 of 200 chattered, but the higher task of a conflict lost its accuracy
 //! (`|h_p(29.9 s)| = 2.9e-3`). With the rule the higher task ends nearer its set than
-//! without it, because the lower one no longer pulls it through `K`.
+//! without it, because the lower one no longer pulls it through `K`, and the lower task ends
+//! farther from its own: at rest in a conflict the slacks keep the ratio `kappa` in `sigma`,
+//! so `delta_low / delta_high` grows to `kappa / sqrt(f_low)`. The hierarchy becomes stricter
+//! while the conflict lasts, closer to what a strict hierarchy of QPs gives; in the paper run
+//! the visual task, below after the swap, ends at `h = -0.73` instead of about `-2e-2`.
+//! In terms of the paper, the rule replaces `K(t)` by `K(t) D(t)`, `D = diag(sqrt(f_i))`:
+//! positive diagonal, so as well-formed as `K` at every instant and Lipschitz in `t`, and
+//! Proposition 6 applies to it as it stands.
 //!
 //! # A live loop
 //!

@@ -1,7 +1,8 @@
 //! Property: with a well-formed `K` (any stack of levels from the priority crate, kappa > 1), random
 //! soft tasks, gains and states, the QP is always solved, `u` is finite, the safety rows (joint
 //! limits, state strictly inside) hold to solver tolerance, slacks are >= 0 and the priority rows
-//! `K delta <= 0` hold.
+//! `K D delta <= 0` hold, `D = diag(sqrt(f_i))` the conflict damping's factors (`D = I`, the
+//! paper's `K delta <= 0`, where no conflict is under way).
 
 use cbf_core::{
     AffineOutput, CbfTask, ClassK, ControllerBuilder, FixedTarget, JointLimits, Tracking,
@@ -87,10 +88,19 @@ fn run_case(seed: u64, n_soft: usize, kappa: f64, l: f64, inert: bool) {
             delta.iter().all(|&d| d >= -TOL),
             "seed {seed}: negative slack {delta:?}"
         );
+        // The scaled slacks sigma_i = sqrt(f_i) delta_i, f_i = l_i / l from the reports.
+        let mut sigma = delta.to_vec();
+        for report in ctl.reports() {
+            if let Some(j) = report.slack_index {
+                let f = report.slack_weight / l;
+                assert!(f > 0.0 && f <= 1.0, "seed {seed}: factor {f}");
+                sigma[j] *= f.sqrt();
+            }
+        }
         for r in 0..n_rows {
-            let kd: f64 = (0..n_soft).map(|j| k[r * n_soft + j] * delta[j]).sum();
+            let kd: f64 = (0..n_soft).map(|j| k[r * n_soft + j] * sigma[j]).sum();
             assert!(
-                kd <= TOL * (1.0 + delta.iter().sum::<f64>()),
+                kd <= TOL * (1.0 + sigma.iter().sum::<f64>()),
                 "seed {seed}: K row {r} = {kd}"
             );
         }

@@ -2,11 +2,13 @@
 //!
 //! The tasks conflict by construction (targets on opposite sides), so every slack is positive and
 //! the priority rows bind: the higher task's slack is at most `1/kappa` times the lower one's.
+//! These are the paper's QP (eq. 13), so the conflict damping is off here.
 
 mod common;
 
 use cbf_core::{
-    BoxSet, CbfTask, ClassK, ControllerBuilder, Criticality, StateSelection, VelocityResolved,
+    BoxSet, CbfTask, ClassK, ConflictDamping, ControllerBuilder, Criticality, StateSelection,
+    VelocityResolved,
 };
 use common::{disc_safety, track};
 use priority::{FixedPriority, InsertionForm, Stack};
@@ -31,6 +33,7 @@ fn stack(levels: Vec<Vec<usize>>, names: &[&str]) -> FixedPriority {
 fn same_level_tasks_are_not_ranked_between_themselves() {
     // T1 above {T2, T3}: two rows, none between T2 and T3.
     let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .conflict_damping(ConflictDamping::off())
         .task("t1", track(&[0, 1], &[1.0, 0.0], 1.0, 1.0))
         .task("t2", track(&[0, 1], &[-1.0, 0.0], 1.0, 1.0))
         .task("t3", track(&[0, 1], &[0.0, -1.0], 1.0, 1.0))
@@ -53,6 +56,7 @@ fn same_level_tasks_are_not_ranked_between_themselves() {
 fn three_soft_tasks_in_strict_order_t1_t3_t2() {
     // Three targets pulling the point apart: (1, 0), (-1, 0), (0, 1).
     let ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .conflict_damping(ConflictDamping::off())
         .task("t1", track(&[0, 1], &[1.0, 0.0], 1.0, 1.0))
         .task("t2", track(&[0, 1], &[-1.0, 0.0], 1.0, 1.0))
         .task("t3", track(&[0, 1], &[0.0, -1.0], 1.0, 1.0))
@@ -93,6 +97,7 @@ fn one_safety_and_two_prioritised_soft_tasks_in_both_orders() {
             ClassK::linear(2.0).unwrap(),
         );
         let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+            .conflict_damping(ConflictDamping::off())
             .task("limits", safety)
             .task("right", track(&[0], &[1.0], 1.0, 1.0))
             .task("left", track(&[0], &[-1.0], 1.0, 1.0))
@@ -130,6 +135,7 @@ fn two_safety_tasks_and_one_soft() {
     );
     let ball = disc_safety(0.8, 5.0);
     let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .conflict_damping(ConflictDamping::off())
         .task("box", box_task)
         .task("ball", ball)
         .task("reach", track(&[0, 1], &[2.0, 2.0], 1.0, 1.0))

@@ -110,6 +110,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
     let system = RobotSystem::new(chain.clone());
     let mut builder = ControllerBuilder::new(system)
         .slack_weight(scenario.l)
+        .conflict_damping(scenario.conflict_damping)
         .time_solves(options.timing);
     for (i, task) in scenario.tasks.iter().enumerate() {
         let field = |f: &str| format!("tasks[{i}].{f}");

@@ -12,7 +12,7 @@ use crate::replay::{replay_html, ReplayError, REPLAY_FILE, SCENARIO_FILE};
 use crate::scenario::{
     EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError, SwitchSpec, TaskParams,
 };
-use crate::summary::{Fallback, RunFacts, Summary};
+use crate::summary::{ConflictSummary, Fallback, RunFacts, Summary};
 use crate::trace::{StepRecord, Trace, TraceFull};
 use cbf_core::StepOutcome;
 use qp_backends::QpRef;
@@ -140,6 +140,9 @@ pub struct Simulation<'s> {
     k: usize,
     non_optimal_steps: usize,
     first_fallback: Option<Fallback>,
+    /// The strongest conflict so far: time, task, the task it is against, cos, measure, slack
+    /// weight (indices, so that a step allocates nothing).
+    worst_conflict: Option<(f64, usize, usize, f64, f64, f64)>,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -174,6 +177,7 @@ impl<'s> Simulation<'s> {
             k: 0,
             non_optimal_steps: 0,
             first_fallback: None,
+            worst_conflict: None,
         })
     }
 
@@ -219,9 +223,20 @@ impl<'s> Simulation<'s> {
                 });
             }
         }
+        if controller.conflict_damping().is_off() {
+            // The diagnostics the damping computes anyway, for the summary.
+            controller.measure_conflicts();
+        }
         for (i, report) in controller.reports().enumerate() {
             self.h[i] = report.h_min();
             self.delta[i] = report.delta;
+            if let Some(c) = report.conflict {
+                if self.worst_conflict.is_none_or(|w| c.measure > w.4) {
+                    let with = scenario.tasks.iter().position(|t| t.name == c.with);
+                    self.worst_conflict =
+                        with.map(|j| (t, i, j, c.cos, c.measure, report.slack_weight));
+                }
+            }
         }
         let solve_us = if self.timing {
             info.solve_time.as_secs_f64() * 1e6
@@ -285,6 +300,17 @@ impl<'s> Simulation<'s> {
             limits,
             ..
         } = self.built;
+        let name = |i: usize| self.scenario.tasks[i].name.clone();
+        let worst_conflict = self
+            .worst_conflict
+            .map(|(t, i, j, cos, measure, slack_weight)| ConflictSummary {
+                t,
+                task: name(i),
+                with: name(j),
+                cos,
+                measure,
+                slack_weight,
+            });
         let facts = RunFacts {
             backend,
             switch,
@@ -294,6 +320,7 @@ impl<'s> Simulation<'s> {
             first_fallback: self.first_fallback,
             panda,
             limits,
+            worst_conflict,
         };
         let summary = Summary::new(self.scenario, &self.trace, &facts);
         let h_units = self

@@ -46,6 +46,44 @@ pub struct EventSummary {
     pub tau: f64,
 }
 
+/// Chattering of the command over the run ([`cbf_core::ChatterDetector`] on the trace's `u`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChatterSummary {
+    /// Some joint reversed its change at least `min_reversals` times.
+    pub chattering: bool,
+    /// A reversal: `du` changes sign with both changes above this, rad/s per step.
+    pub threshold: f64,
+    /// Reversals a joint needs to count as chattering.
+    pub min_reversals: usize,
+    /// Reversals per joint.
+    pub reversals: Vec<usize>,
+    /// The joints that chatter (0-based).
+    pub joints: Vec<usize>,
+    /// The first reversal of any joint, s (`null`: none).
+    pub first_reversal_t: Option<f64>,
+}
+
+/// The strongest conflict between soft tasks over the run (the controller's conflict measure:
+/// how nearly the rows of the tasks not below `task` cancel its row).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConflictSummary {
+    /// When it was strongest, s.
+    pub t: f64,
+    /// The task in conflict (its slack weight is the one lowered).
+    pub task: String,
+    /// The task not below it whose row does the most to cancel its row.
+    pub with: String,
+    /// `cos` of the angle between the two rows' `u`-parts (-1: exactly opposed).
+    pub cos: f64,
+    /// The conflict measure in `[0, 1]`.
+    pub measure: f64,
+    /// The task's slack weight at that step (`l` times the damping's factor).
+    pub slack_weight: f64,
+}
+
+/// Reversals of a joint's command change for it to count as chattering in the summary.
+pub const CHATTER_MIN_REVERSALS: usize = 10;
+
 /// The content of `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -97,6 +135,23 @@ pub struct Summary {
     /// `[robot.limits]`), `acceleration` and `jerk` where the robot has them (`null` otherwise);
     /// a `null` entry is a joint without that limit.
     pub limits: CommandLimits,
+    /// The conflict damping of the run: `null` when off, else its `floor`, `onset`, `rate`.
+    pub conflict_damping: Option<DampingSummary>,
+    /// Chattering of the command.
+    pub chatter: ChatterSummary,
+    /// The strongest conflict between soft tasks (`null`: none).
+    pub worst_conflict: Option<ConflictSummary>,
+}
+
+/// The conflict damping's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DampingSummary {
+    /// Smallest factor on `l`.
+    pub floor: f64,
+    /// `1 - c` below which the weight is lowered.
+    pub onset: f64,
+    /// Largest `|d ln f / dt|`, 1/s.
+    pub rate: f64,
 }
 
 /// The first control step whose QP was not solved.
@@ -127,6 +182,8 @@ pub struct RunFacts<'a> {
     pub panda: bool,
     /// The limits `limits_ok` checks.
     pub limits: CommandLimits,
+    /// The strongest conflict seen.
+    pub worst_conflict: Option<ConflictSummary>,
 }
 
 impl Summary {
@@ -196,6 +253,8 @@ impl Summary {
             })
             .collect();
         let mut times: Vec<f64> = (0..steps).map(|k| trace.step_us(k)).collect();
+        let chatter = chatter(trace);
+        let damping = scenario.conflict_damping;
         Summary {
             scenario: scenario.name.clone(),
             scenario_dir: std::path::absolute(&scenario.base_dir)
@@ -220,7 +279,39 @@ impl Summary {
             limits_ok: check.first_violation.is_none(),
             first_limit_violation: check.first_violation,
             limits: facts.limits.clone(),
+            conflict_damping: (!damping.is_off()).then(|| DampingSummary {
+                floor: damping.floor(),
+                onset: damping.onset(),
+                rate: damping.rate(),
+            }),
+            chatter,
+            worst_conflict: facts.worst_conflict.clone(),
         }
+    }
+}
+
+/// The chattering of the trace's commands.
+fn chatter(trace: &Trace) -> ChatterSummary {
+    let threshold = cbf_core::ChatterDetector::DEFAULT_THRESHOLD;
+    let mut detector = cbf_core::ChatterDetector::new(trace.n_joints(), threshold)
+        .expect("the default threshold is valid");
+    for k in 0..trace.len() {
+        // The trace holds finite commands only (the controller never returns NaN).
+        let _ = detector.push(trace.t(k), trace.u(k));
+    }
+    let joints: Vec<usize> = detector.chattering_inputs(CHATTER_MIN_REVERSALS).collect();
+    ChatterSummary {
+        chattering: !joints.is_empty(),
+        threshold,
+        min_reversals: CHATTER_MIN_REVERSALS,
+        reversals: detector.reversals().to_vec(),
+        joints,
+        first_reversal_t: detector
+            .first_reversal()
+            .iter()
+            .flatten()
+            .copied()
+            .reduce(f64::min),
     }
 }
 

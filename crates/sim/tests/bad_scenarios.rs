@@ -208,3 +208,51 @@ fn robot_limits_unknown_key() {
         "unknown field `velocty`",
     );
 }
+
+#[test]
+fn conflict_damping_out_of_range_names_its_parameter() {
+    for (value, field, reason) in [
+        (
+            "{ floor = 0.0 }",
+            "conflict_damping.floor",
+            "must be in (0, 1], got 0",
+        ),
+        (
+            "{ onset = 1.5 }",
+            "conflict_damping.onset",
+            "must be in (0, 1], got 1.5",
+        ),
+        (
+            "{ rate = -1.0 }",
+            "conflict_damping.rate",
+            "must be in (0, inf], got -1",
+        ),
+    ] {
+        let text = replaced(
+            "kappa = 30.0",
+            &format!("conflict_damping = {value}\nkappa = 30.0"),
+        );
+        assert_rejected("conflict-damping", &text, field, reason);
+    }
+}
+
+#[test]
+fn conflict_damping_takes_off_or_a_table() {
+    let text = replaced("kappa = 30.0", "conflict_damping = \"on\"\nkappa = 30.0");
+    assert_rejected(
+        "conflict-damping-word",
+        &text,
+        "conflict_damping",
+        "did not match",
+    );
+    let text = replaced(
+        "kappa = 30.0",
+        "conflict_damping = { floor = 1e-3, sharpness = 2.0 }\nkappa = 30.0",
+    );
+    assert_rejected(
+        "conflict-damping-key",
+        &text,
+        "conflict_damping",
+        "did not match",
+    );
+}

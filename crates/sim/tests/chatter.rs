@@ -203,6 +203,8 @@ struct Outcome {
     /// `|h|` at the end of the run of the task that ends on the highest soft level (mean over
     /// a level's tasks), in its own units.
     top_h: f64,
+    /// The lowest soft task's `|h|` at the end (0 with one level).
+    bottom_h: f64,
     /// Mean wall time of `Controller::step`, us.
     step_us: f64,
     /// The most antiparallel pair's cosine at the first reversal (or at the end), for the report.
@@ -212,7 +214,19 @@ struct Outcome {
 }
 
 /// The task ending on the highest soft level of `s`'s schedule (the last of them on a tie).
+/// The first task of the top level and of the bottom level of the schedule's final stack.
 fn top_task(s: &Scenario) -> Option<usize> {
+    final_levels(s).and_then(|levels| levels.first().and_then(|l| l.last().copied()))
+}
+
+fn bottom_task(s: &Scenario) -> Option<usize> {
+    final_levels(s).and_then(|levels| match levels.len() {
+        0 | 1 => None,
+        n => levels[n - 1].last().copied(),
+    })
+}
+
+fn final_levels(s: &Scenario) -> Option<Vec<Vec<usize>>> {
     let mut levels: Vec<Vec<usize>> = Vec::new();
     for e in &s.events {
         match e.action {
@@ -236,7 +250,7 @@ fn top_task(s: &Scenario) -> Option<usize> {
             }
         }
     }
-    levels.first().and_then(|l| l.last().copied())
+    Some(levels)
 }
 
 /// Runs `s` (explicit Euler at its `dt`, as the scenario's `integrator = "euler"`) with the
@@ -275,6 +289,7 @@ fn run(s: &Scenario, damping: ConflictDamping) -> Outcome {
         }
     }
     let top_h = top_task(s).map_or(0.0, |i| ctl.report(i).unwrap().h_min().abs());
+    let bottom_h = bottom_task(s).map_or(0.0, |i| ctl.report(i).unwrap().h_min().abs());
     Outcome {
         reversals: det.max_reversals(),
         max_u: det.max_abs_u().iter().copied().fold(0.0, f64::max),
@@ -284,6 +299,7 @@ fn run(s: &Scenario, damping: ConflictDamping) -> Outcome {
             .zip(PANDA_QDOT_MAX)
             .all(|(u, m)| *u <= m),
         top_h,
+        bottom_h,
         step_us: step_time / s.steps as f64 * 1e6,
         cos_at_first,
         first_reversal: det
@@ -345,14 +361,14 @@ fn random_schedules_do_not_chatter() {
 
 /// `|h_visual(9.9 s)|` and `|h_position(29.9 s)|` of the paper's run with slack weight `l` and
 /// the conflict rule `damping` (explicit Euler, as the scenario).
-fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64, f64) {
+fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64, f64, f64) {
     let mut s = default_scenario().load().expect("loads");
     s.l = l;
     let mut built = build(&s, &RunOptions::default()).expect("builds");
     let ctl = &mut built.controller;
     ctl.set_conflict_damping(damping);
     let mut q = s.q0.clone();
-    let (mut hv, mut hp, mut hv19) = (f64::NAN, f64::NAN, f64::NAN);
+    let (mut hv, mut hp, mut hv19, mut hp19) = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
     // The largest |du/dt| and |d2u/dt2| of the run against the Panda's limits (ratio).
     let (mut last_u, mut last_du, mut worst) = (None::<Vec<f64>>, vec![0.0; 7], 0.0_f64);
     for k in 0..s.steps {
@@ -374,6 +390,7 @@ fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64, f64) {
         }
         if k == 19900 {
             hv19 = ctl.report(VISUAL).unwrap().h_min().abs();
+            hp19 = ctl.report(POSITION).unwrap().h_min().abs();
         }
         if k == 29900 {
             hp = ctl.report(POSITION).unwrap().h_min().abs();
@@ -382,7 +399,7 @@ fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64, f64) {
             *qj += s.dt * uj;
         }
     }
-    (hv, hp, hv19, worst)
+    (hv, hp, hv19, worst, hp19)
 }
 
 /// The paper's run keeps the accuracy the issue asks for under the recommended rule:
@@ -390,13 +407,13 @@ fn paper_accuracy(l: f64, damping: ConflictDamping) -> (f64, f64, f64, f64) {
 /// visual task, on top from 10 to 20 s, stays within 1e-3 does not hold: 1.9e-3 at 19.9 s.)
 #[test]
 fn paper_run_keeps_its_accuracy() {
-    let (hv, hp, hv19, limits) = paper_accuracy(1000.0, ConflictDamping::recommended());
+    let (hv, hp, hv19, limits, _) = paper_accuracy(1000.0, ConflictDamping::recommended());
     assert!(hv <= 1e-3, "|h_visual(9.9 s)| = {hv}");
     assert!(hp <= 3e-3, "|h_position(29.9 s)| = {hp}");
     assert!(hv19 <= 1e-3, "|h_visual(19.9 s)| = {hv19}");
     assert!(limits <= 1.0, "the Panda's limits: {limits} of the largest");
     // Without the rule the run is the paper run as it was.
-    let (hv, hp, hv19, limits) = paper_accuracy(1000.0, ConflictDamping::off());
+    let (hv, hp, hv19, limits, _) = paper_accuracy(1000.0, ConflictDamping::off());
     assert!(hv <= 2e-4 && hp <= 1e-3 && hv19 <= 1e-3, "{hv} {hp} {hv19}");
     assert!(limits <= 1.0, "{limits}");
 }
@@ -475,6 +492,12 @@ fn compare_candidates() {
             1000.0,
             d(1e-6, 1.0, 10.0),
         ),
+        ("floor 1e-6 onset 0.1 rate 50".into(), 1000.0, d(1e-6, 0.1, 50.0)),
+        ("floor 1e-6 onset 0.2 rate 50".into(), 1000.0, d(1e-6, 0.2, 50.0)),
+        ("floor 1e-6 onset 0.3 rate 50".into(), 1000.0, d(1e-6, 0.3, 50.0)),
+        ("floor 1e-6 onset 0.5 rate 50".into(), 1000.0, d(1e-6, 0.5, 50.0)),
+        ("floor 1e-4 onset 0.2 rate 50".into(), 1000.0, d(1e-4, 0.2, 50.0)),
+        ("floor 1e-8 onset 0.2 rate 50".into(), 1000.0, d(1e-8, 0.2, 50.0)),
         (
             "floor 1e-6 onset 1 rate 50 (recommended)".into(),
             1000.0,
@@ -482,9 +505,9 @@ fn compare_candidates() {
         ),
     ];
     println!(
-        "| candidate | chattering runs / {n} | max reversals | runs over Panda limits | largest |u| rad/s | A: rev, max|u| | B: rev, max|u| | top |h| median | top |h| max | paper |h_v(9.9)|, |h_v(19.9)|, |h_p(29.9)| | paper du/dt, d2u/dt2 / Panda limit | step us |"
+        "| candidate | chattering runs / {n} | max reversals | runs over Panda limits | largest |u| rad/s | A: rev, max|u| | B: rev, max|u| | top |h| median | bottom |h| median | paper |h_v(9.9)|, |h_v(19.9)|, |h_p(29.9)| | paper lower |h_p(19.9)| | paper du/dt, d2u/dt2 / Panda limit | step us |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     // CHATTER_ONLY=text keeps the candidates whose name contains it.
     let only = std::env::var("CHATTER_ONLY").unwrap_or_default();
     for (name, l, damping) in candidates.into_iter().filter(|c| c.0.contains(&only)) {
@@ -494,6 +517,7 @@ fn compare_candidates() {
         };
         let (mut chatter, mut over, mut max_u, mut max_rev, mut step) = (0, 0, 0.0_f64, 0, 0.0);
         let mut tops = Vec::new();
+        let mut bottoms = Vec::new();
         let mut worst = Vec::new();
         for seed in 0..n {
             let out = run(&with_l(random_schedule(seed)), damping);
@@ -506,19 +530,23 @@ fn compare_candidates() {
             max_rev = max_rev.max(out.reversals);
             step += out.step_us;
             tops.push(out.top_h);
+            if out.bottom_h > 0.0 {
+                bottoms.push(out.bottom_h);
+            }
         }
         tops.sort_by(f64::total_cmp);
-        let (hv, hp, hv19, limits) = paper_accuracy(l, damping);
+        bottoms.sort_by(f64::total_cmp);
+        let (hv, hp, hv19, limits, hp19) = paper_accuracy(l, damping);
         let a = run(&with_l(case_a()), damping);
         let b = run(&with_l(case_b()), damping);
         println!(
-            "| {name} | {chatter} | {max_rev} | {over} | {max_u:.3} | {}, {:.3} | {}, {:.3} | {:.2e} | {:.2e} | {hv:.2e}, {hv19:.2e}, {hp:.2e} | {limits:.2} | {:.2} |",
+            "| {name} | {chatter} | {max_rev} | {over} | {max_u:.3} | {}, {:.3} | {}, {:.3} | {:.2e} | {:.2e} | {hv:.2e}, {hv19:.2e}, {hp:.2e} | {hp19:.2e} | {limits:.2} | {:.2} |",
             a.reversals,
             a.max_u,
             b.reversals,
             b.max_u,
             tops[tops.len() / 2],
-            tops[tops.len() - 1],
+            bottoms.get(bottoms.len() / 2).copied().unwrap_or(0.0),
             step / n as f64
         );
         if !worst.is_empty() {

@@ -939,3 +939,63 @@ fn the_replay_draws_the_arm_where_the_kinematics_put_it_in_a_real_browser() {
     }
     fs::remove_dir_all(&dir).expect("cleanup");
 }
+
+/// The example conflict: no chattering with the default damping; with `conflict_damping =
+/// "off"` the last line and `summary.json` name the chattering joints and the fighting tasks.
+#[test]
+fn chattering_and_its_conflict_are_reported() {
+    let dir = scratch("chatter");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenarios/posture-conflict.toml"
+    );
+    let text = fs::read_to_string(example).expect("the example scenario");
+    let off = dir.join("off.toml");
+    fs::write(
+        &off,
+        text.replacen(
+            "kappa = 30.0",
+            "conflict_damping = \"off\"\nkappa = 30.0",
+            1,
+        ),
+    )
+    .expect("write");
+    for (file, out, chatters) in [(example, "damped", false), (path_str(&off), "off", true)] {
+        let out = dir.join(out);
+        let result = cbf(&[
+            "run",
+            file,
+            "--out",
+            path_str(&out),
+            "--no-plot",
+            "--no-replay",
+        ]);
+        assert!(result.status.success(), "{result:?}");
+        let line = String::from_utf8_lossy(&result.stdout);
+        let summary: Value =
+            serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let chatter = &summary["chatter"];
+        assert_eq!(chatter["chattering"], Value::Bool(chatters), "{line}");
+        let conflict = &summary["worst_conflict"];
+        assert_eq!(conflict["task"], "posture", "{conflict}");
+        assert_eq!(conflict["with"], "position", "{conflict}");
+        assert!(conflict["cos"].as_f64().unwrap() < -0.9, "{conflict}");
+        if chatters {
+            assert!(line.contains("the command chatters: joints 0, 1"), "{line}");
+            assert!(line.contains("posture against position"), "{line}");
+            assert!(
+                chatter["reversals"][1].as_u64().unwrap() > 1000,
+                "{chatter}"
+            );
+            assert_eq!(summary["conflict_damping"], Value::Null);
+        } else {
+            assert!(line.contains("no chattering"), "{line}");
+            assert_eq!(summary["conflict_damping"]["floor"], 1e-6);
+            assert!(
+                conflict["slack_weight"].as_f64().unwrap() < 1.0,
+                "{conflict}"
+            );
+        }
+    }
+    fs::remove_dir_all(&dir).expect("cleanup");
+}

@@ -49,6 +49,8 @@ pub struct Scenario {
     pub l: f64,
     /// Priority ratio `kappa`.
     pub kappa: f64,
+    /// The conflict damping of the slack weights.
+    pub conflict_damping: cbf_core::ConflictDamping,
     /// Transition method of priority changes.
     pub switch: SwitchSpec,
     /// Insertion form.

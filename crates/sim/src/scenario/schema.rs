@@ -26,6 +26,10 @@ pub struct ScenarioFile {
     pub l: f64,
     /// Priority ratio `kappa > 1` of the rows `delta_i - delta_j / kappa <= 0` (paper eq. 12).
     pub kappa: f64,
+    /// The conflict damping of the slack weights: `"off"` (the paper's QP: `l` everywhere) or a
+    /// table `{ floor, onset, rate }` (each optional; default `floor = 1e-6`, `onset = 1`,
+    /// `rate = 50` 1/s, which is also the default when the key is absent).
+    pub conflict_damping: Option<ConflictDampingSpec>,
     /// How every priority change moves `K(t)`; the CLI's `--switch` overrides it.
     #[serde(default)]
     pub switch: SwitchSpec,
@@ -39,6 +43,36 @@ pub struct ScenarioFile {
     /// The schedule: insertions, removals and swaps of soft tasks, in time order.
     #[serde(default)]
     pub events: Vec<EventSpec>,
+}
+
+/// `conflict_damping = "off"` or `conflict_damping = { floor = .., onset = .., rate = .. }`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum ConflictDampingSpec {
+    /// The word `"off"` (checked when the scenario is validated).
+    Word(DampingWord),
+    /// The rule's parameters.
+    Table(ConflictDampingTable),
+}
+
+/// The one word `conflict_damping` takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingWord {
+    /// No damping.
+    Off,
+}
+
+/// The parameters of the conflict damping; absent ones take the recommended values.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConflictDampingTable {
+    /// The smallest factor on `l`, in `(0, 1]`.
+    pub floor: Option<f64>,
+    /// `1 - c` below which the weight is lowered, in `(0, 1]`.
+    pub onset: Option<f64>,
+    /// The largest `|d ln f / dt|`, 1/s, > 0.
+    pub rate: Option<f64>,
 }
 
 /// Integration scheme of `q' = u` over one control period (`u` held constant).

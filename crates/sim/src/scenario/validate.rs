@@ -2,13 +2,14 @@
 //! that serde cannot express, each failure naming its field.
 
 use super::schema::{
-    EventKind, EventSpec, LimitsSpec, RobotSpec, ScenarioFile, TargetSpec, TaskKind, TaskSpec,
-    TrajectorySpec,
+    ConflictDampingSpec, DampingWord, EventKind, EventSpec, LimitsSpec, RobotSpec, ScenarioFile,
+    TargetSpec, TaskKind, TaskSpec, TrajectorySpec,
 };
 use super::{
     locate, Event, EventAction, Problem, RobotLimits, RobotSource, Scenario, ScenarioError, Target,
     TaskDef, TaskParams, MAX_STEPS,
 };
+use cbf_core::ConflictDamping;
 use std::path::PathBuf;
 
 /// Parses and checks; see [`Scenario::from_toml`].
@@ -43,6 +44,8 @@ pub(super) fn parse(
             },
         ));
     }
+    let conflict_damping = conflict_damping(file.conflict_damping)
+        .map_err(|(f, p)| err(format!("conflict_damping{f}"), p))?;
     let (robot, q0) =
         robot(&file.robot, &base_dir).map_err(|(f, p)| err(format!("robot.{f}"), p))?;
     let limits = robot_limits(file.robot.limits.as_ref())
@@ -77,6 +80,7 @@ pub(super) fn parse(
         backend: file.backend,
         l,
         kappa: file.kappa,
+        conflict_damping,
         switch: file.switch,
         insertion: file.insertion,
         robot,
@@ -108,6 +112,28 @@ fn syntax_error(text: &str, origin: &str, e: &toml::de::Error) -> ScenarioError 
 }
 
 type FieldResult<T> = Result<T, (String, Problem)>;
+
+/// The conflict damping of `conflict_damping` (the field suffix names the bad parameter).
+fn conflict_damping(spec: Option<ConflictDampingSpec>) -> FieldResult<ConflictDamping> {
+    let table = match spec {
+        None => return Ok(ConflictDamping::recommended()),
+        Some(ConflictDampingSpec::Word(DampingWord::Off)) => return Ok(ConflictDamping::off()),
+        Some(ConflictDampingSpec::Table(table)) => table,
+    };
+    let floor = table.floor.unwrap_or(ConflictDamping::RECOMMENDED_FLOOR);
+    let onset = table.onset.unwrap_or(ConflictDamping::RECOMMENDED_ONSET);
+    let rate = table.rate.unwrap_or(ConflictDamping::RECOMMENDED_RATE);
+    ConflictDamping::new(floor, onset, rate).map_err(|e| {
+        let field = match &e {
+            cbf_core::ConfigError::OutOfRange { what, .. }
+            | cbf_core::ConfigError::NonFinite { what, .. } => {
+                format!(".{}", what.trim_start_matches("conflict "))
+            }
+            _ => String::new(),
+        };
+        (field, Problem::Controller(e))
+    })
+}
 
 fn positive(value: f64) -> Result<f64, Problem> {
     if value.is_finite() && value > 0.0 {

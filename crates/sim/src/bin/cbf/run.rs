@@ -174,13 +174,38 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         .as_ref()
         .map_or_else(String::new, |d| format!(" and {}", d.display()));
     println!(
-        "{}: {} steps ({timing}), {solver}, {}; wrote {}{dumped}",
+        "{}: {} steps ({timing}), {solver}, {}, {}; wrote {}{dumped}",
         s.scenario,
         s.steps,
         limits_line(s),
+        chatter_line(s),
         args.out.display()
     );
     Ok(())
+}
+
+/// What the summary says about chattering and, when it chatters, the conflict behind it.
+fn chatter_line(s: &Summary) -> String {
+    let c = &s.chatter;
+    if !c.chattering {
+        return "no chattering".to_owned();
+    }
+    let joints: Vec<String> = c.joints.iter().map(usize::to_string).collect();
+    let most = c.reversals.iter().copied().max().unwrap_or(0);
+    let largest = s.max_abs_qdot.iter().copied().fold(0.0, f64::max);
+    let mut line = format!(
+        "the command chatters: {} {} ({most} reversals from t = {:.3} s, largest |u| {largest:.3} rad/s)",
+        if joints.len() == 1 { "joint" } else { "joints" },
+        joints.join(", "),
+        c.first_reversal_t.unwrap_or(0.0),
+    );
+    if let Some(w) = &s.worst_conflict {
+        line.push_str(&format!(
+            ", tasks in conflict: {} against {} (cos {:.3} at t = {:.3} s)",
+            w.task, w.with, w.cos, w.t
+        ));
+    }
+    line
 }
 
 /// The backend names compiled into this build, for `--backend`'s value list.
