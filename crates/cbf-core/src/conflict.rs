@@ -39,8 +39,11 @@
 //! f(1 - c_i),    f(s) = floor^(1 - s / onset) for s < onset,  1 for s >= onset
 //! ```
 //!
-//! with `|d ln f_i / dt| <= rate` (a weight that swings by a factor of a million within a few
-//! steps would make the command swing as fast). The QP's slack variables are the scaled
+//! with `|d ln f_i / dt| <= rate` (a weight that swings by a factor of 10,000 within a few
+//! steps would make the command swing as fast), and `floor` divided by `A_i`, how much the
+//! tasks below `i` make its slack dearer (`chain_gains`: relaxing `i` forces them to relax by
+//! `kappa` times as much, so a mid-stack task needs a floor `1 + kappa^2` times lower for the
+//! same effect). The QP's slack variables are the scaled
 //! `sigma_i = sqrt(f_i) delta_i`, so its cost is `|u|_W^2 + l |sigma|^2` and `P` never changes;
 //! `K` acts on `sigma`, the slacks the cost weighs equally: the same matrix, so the same
 //! well-formedness, and a lower task that relaxes by `delta_j` lets the one above it relax by
@@ -66,12 +69,14 @@ pub struct ConflictDamping {
 }
 
 impl ConflictDamping {
-    /// The floor of [`ConflictDamping::recommended`]: at most a million times cheaper slack.
-    pub const RECOMMENDED_FLOOR: f64 = 1e-6;
+    /// The floor of [`ConflictDamping::recommended`]: a slack at most 10,000 times cheaper, for
+    /// a task with nothing below it (the floor is divided by how much the tasks below make a
+    /// task's slack dearer, `1 + kappa^2` for one level below at rest).
+    pub const RECOMMENDED_FLOOR: f64 = 1e-4;
     /// The onset of [`ConflictDamping::recommended`]: any conflict lowers the weight.
     pub const RECOMMENDED_ONSET: f64 = 1.0;
     /// The rate of [`ConflictDamping::recommended`], 1/s: the whole way from `l` to `floor l`
-    /// (`ln 1e-6 = -13.8`) takes at least 0.28 s.
+    /// of a bottom task (`ln 1e-4 = -9.2`) takes at least 0.18 s.
     pub const RECOMMENDED_RATE: f64 = 50.0;
 
     /// The rule with `floor` (the smallest factor on `l`, in `(0, 1]`), `onset` (the value
@@ -103,7 +108,7 @@ impl ConflictDamping {
         Ok(Self { floor, onset, rate })
     }
 
-    /// `floor = 1e-6`, `onset = 1`, `rate = 50 /s`: the best of the measured candidates (crate
+    /// `floor = 1e-4`, `onset = 1`, `rate = 50 /s`: the best of the measured candidates (crate
     /// docs, *Conflicts and chattering*), and the builder's default.
     pub const fn recommended() -> Self {
         Self {
@@ -268,14 +273,29 @@ impl ConflictState {
                 return;
             }
         }
+        // A row takes part only if its task is inserted (rho > 0) and it has a direction; with
+        // the live rows all of one task there is no conflict to measure.
+        let mut first_live_task = None;
+        let mut two_tasks = false;
         for k in 0..n {
-            let nk = dot(row(rows[k].row), row(rows[k].row));
-            self.live[k] = nk > f64::MIN_POSITIVE && rho[rows[k].slack] > 0.0;
-            self.gram[k * n + k] = nk;
+            let live = rho[rows[k].slack] > 0.0 && {
+                let nk = dot(row(rows[k].row), row(rows[k].row));
+                self.gram[k * n + k] = nk;
+                nk > f64::MIN_POSITIVE
+            };
+            self.live[k] = live;
+            if live {
+                let slack = rows[k].slack;
+                two_tasks |= first_live_task.is_some_and(|first| first != slack);
+                first_live_task.get_or_insert(slack);
+            }
+        }
+        if !two_tasks {
+            return;
         }
         for k in 0..n {
             for l in k + 1..n {
-                let c = if self.live[k] && self.live[l] {
+                let c = if self.live[k] && self.live[l] && rows[k].slack != rows[l].slack {
                     let g = dot(row(rows[k].row), row(rows[l].row));
                     (g / (self.gram[k * n + k] * self.gram[l * n + l]).sqrt()).clamp(-1.0, 1.0)
                 } else {
@@ -450,6 +470,43 @@ pub(crate) fn priority_degrees(k: &[f64], n_soft: usize, above: &mut [f64]) {
     }
 }
 
+/// How much dearer the slack of each soft task is made by the tasks below it, into `gain`
+/// (`n_soft`): relaxing task `i` by `sigma_i` forces every task `j` that a row of `K` puts below
+/// it to relax by `r_ij sigma_i`, `r_ij = K_ri / |K_rj|` (`kappa` at rest), and so on down the
+/// stack, so the cost of `sigma_i` is `l A_i sigma_i^2` with `A_i = 1 + sum_j r_ij^2 A_j`. The
+/// ratios are capped at `1e3` (a row whose lower entry passes through 0) and `A` at `1e12`;
+/// `scratch` holds `n_soft` values. `ln_gain` receives `ln A_i`.
+pub(crate) fn chain_gains(k: &[f64], n_soft: usize, scratch: &mut [f64], ln_gain: &mut [f64]) {
+    // A_i in ln_gain first, its logarithm at the end.
+    let gain = ln_gain;
+    gain.fill(1.0);
+    if n_soft == 0 {
+        return;
+    }
+    for _ in 0..n_soft {
+        scratch.fill(1.0);
+        for row in k.chunks_exact(n_soft) {
+            for (i, &ki) in row.iter().enumerate() {
+                if ki <= 0.0 {
+                    continue;
+                }
+                for (j, &kj) in row.iter().enumerate() {
+                    if j != i && kj < 0.0 {
+                        let r = (ki / (-kj).max(ki * 1e-3)).min(1e3);
+                        scratch[i] += r * r * gain[j];
+                    }
+                }
+            }
+        }
+        for (g, &s) in gain.iter_mut().zip(scratch.iter()) {
+            *g = s.min(1e12);
+        }
+    }
+    for g in gain.iter_mut() {
+        *g = g.ln();
+    }
+}
+
 /// `(|x|^2, |y|^2, x . y)` in one pass.
 #[inline]
 fn dot3(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
@@ -605,6 +662,24 @@ mod tests {
         // The naive blend's midpoint, both forced hard: each is above the other.
         priority_degrees(&[0.5, 0.5], 2, &mut above);
         assert_eq!(above, [0.0, 1.0, 1.0, 0.0]);
+    }
+
+    /// The chain gains: a chain of three levels at rest costs `1 + kappa^2 (1 + kappa^2)` for
+    /// the top slack, `1 + kappa^2` for the middle one and 1 for the bottom one; a pair half-way
+    /// through a rotation (first entry 0) binds nothing and costs nothing more.
+    #[test]
+    fn chain_gains_follow_the_rows_of_k() {
+        let kappa: f64 = 30.0;
+        let k = [1.0, -1.0 / kappa, 0.0, 0.0, 1.0, -1.0 / kappa];
+        let (mut scratch, mut ln_gain) = ([0.0; 3], [0.0; 3]);
+        chain_gains(&k, 3, &mut scratch, &mut ln_gain);
+        let k2 = kappa * kappa;
+        for (got, want) in ln_gain.iter().zip([1.0 + k2 * (1.0 + k2), 1.0 + k2, 1.0]) {
+            assert!((got - want.ln()).abs() < 1e-12, "{ln_gain:?}");
+        }
+        let (mut scratch, mut ln_gain) = ([0.0; 2], [0.0; 2]);
+        chain_gains(&[0.0, -1.0], 2, &mut scratch, &mut ln_gain);
+        assert_eq!(ln_gain, [0.0, 0.0]);
     }
 
     /// Three rows 120 degrees apart in a plane: no pair is antiparallel (cos = -1/2), but

@@ -8,7 +8,9 @@ use priority::{Event, InsertionForm, LiveSchedule, Prioritization, PriorityError
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor};
 
 use crate::class_k::ClassK;
-use crate::conflict::{priority_degrees, Conflict, ConflictDamping, ConflictState, SoftRow};
+use crate::conflict::{
+    chain_gains, priority_degrees, Conflict, ConflictDamping, ConflictState, SoftRow,
+};
 use crate::error::{
     all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
     StepError, TargetError,
@@ -287,6 +289,9 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             weight_factor: vec![1.0; n_soft],
             slack_scale: vec![1.0; n_soft],
             above: vec![0.0; n_soft * n_soft],
+            ln_chain_gain: vec![0.0; n_soft],
+            ln_factor: vec![0.0; n_soft],
+            chain_scratch: vec![1.0; n_soft],
             slack_columns_stale: false,
             damping_time: None,
             soft_rows,
@@ -412,6 +417,13 @@ pub struct Controller<S, Q, P> {
     /// How far each soft task is above each other in `K` (`n_soft x n_soft`, read with `K`
     /// while the rule is on).
     above: Vec<f64>,
+    /// `ln A_i`, how much the tasks below each soft task make its slack dearer (see
+    /// `chain_gains`).
+    ln_chain_gain: Vec<f64>,
+    /// `ln f_i` per slack.
+    ln_factor: Vec<f64>,
+    /// Scratch of `chain_gains`.
+    chain_scratch: Vec<f64>,
     /// Whether the slack columns of `G` must be written again (the scales changed).
     slack_columns_stale: bool,
     /// The latest time the factors were updated at.
@@ -613,6 +625,12 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.k_rows_stale = true;
         if !self.damping.is_off() && self.n_soft >= 2 {
             priority_degrees(&self.k, self.n_soft, &mut self.above);
+            chain_gains(
+                &self.k,
+                self.n_soft,
+                &mut self.chain_scratch,
+                &mut self.ln_chain_gain,
+            );
         }
         self.steady = self.prioritization.steady_span(t);
         Ok(())
@@ -717,20 +735,33 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.damping_time = Some(self.damping_time.map_or(t, |last| last.max(t)));
         self.conflict
             .update(&self.soft_rows, &self.a, self.n_u, &self.rho, &self.above);
+        // In logarithms, so that a step costs one exp per slack whose factor moves:
+        // ln f_target = (ln floor - ln A_i) (1 - s / onset) below the onset, ln f moving at
+        // most rate * elapsed.
+        let step = self.damping.rate() * elapsed.max(0.0);
+        let (ln_floor, onset) = (self.damping.floor().ln(), self.damping.onset());
         let mut changed = false;
-        for ((factor, scale), &c) in (self.weight_factor.iter_mut())
+        for ((((ln_f, factor), scale), &c), &ln_gain) in (self.ln_factor.iter_mut())
+            .zip(&mut self.weight_factor)
             .zip(&mut self.slack_scale)
             .zip(&self.conflict.measure)
+            .zip(&self.ln_chain_gain)
         {
-            let target = if c > 0.0 {
-                self.damping.factor(1.0 - c)
+            let s = 1.0 - c;
+            let target = if c > 0.0 && s < onset {
+                (ln_floor - ln_gain) * (1.0 - s.max(0.0) / onset)
             } else {
-                1.0
+                0.0
             };
-            let f = self.damping.follow(*factor, target, elapsed);
-            if f != *factor {
-                *factor = f;
-                *scale = 1.0 / f.sqrt();
+            let next = if step.is_finite() {
+                target.clamp(*ln_f - step, (*ln_f + step).min(0.0))
+            } else {
+                target
+            };
+            if next != *ln_f {
+                *ln_f = next;
+                *factor = next.exp();
+                *scale = 1.0 / factor.sqrt();
                 changed = true;
             }
         }
@@ -854,6 +885,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.steady = None;
         if damping.is_off() {
             self.weight_factor.fill(1.0);
+            self.ln_factor.fill(0.0);
             self.slack_scale.fill(1.0);
             self.conflict.clear();
             self.damping_time = None;

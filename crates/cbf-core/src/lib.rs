@@ -68,25 +68,39 @@
 //! end of each run; the paper run's Panda column is its largest `|du/dt|` or `|d2u/dt2|` over
 //! the Panda's limit):
 //!
-//! | slack weight                         | chatter   | largest `\|u\|`, rad/s | top `\|h\|` median | bottom `\|h\|` median | paper `\|h_v(19.9 s)\|`, `\|h_p(29.9 s)\|` | paper, of Panda limits |
-//! |--------------------------------------|-----------|--------------------------|----------------------|-------------------------|------------------------------------------------|------------------------|
-//! | `l = 1000`, no rule (the paper)      | 126 / 200 | 92                       | 1.7e-2               | 0.30                    | 1.6e-4, 7.2e-4                                 | 0.34                   |
-//! | `l = 100`, no rule                   | 68        | 50                       | 2.2e-2               | 0.32                    | 5.6e-4, 7.4e-4                                 | 0.17                   |
-//! | `l = 1`, no rule                     | 10        | 5.9                      | 1.8e-2               | 0.32                    | 4.8e-3, 5.7e-3                                 | 0.58                   |
-//! | floor 1e-4, rate unlimited           | 4         | 3.4                      | 3.9e-3               | 0.37                    | 1.3e-4, 1.6e-4                                 | 0.89                   |
-//! | floor 1e-6, rate unlimited           | 0         | 1.05                     | 4.1e-3               | 0.41                    | 8.1e-5, 1.4e-4                                 | 1.48                   |
-//! | floor 1e-6, rate 10 /s               | 5         | 12                       | 4.1e-3               | 0.41                    | 8.1e-5, 1.4e-4                                 | 0.47                   |
-//! | **floor 1e-6, rate 50 /s (default)** | 0         | 1.13                     | 4.1e-3               | 0.41                    | 8.1e-5, 1.4e-4                                 | 0.78                   |
+//! | slack weight                         | chatter   | largest `\|u\|`, rad/s | top `\|h\|` median | bottom `\|h\|` median | paper `\|h_v(19.9 s)\|`, `\|h_p(29.9 s)\|` | paper lower `\|h_p(19.9 s)\|` | paper, of Panda limits |
+//! |--------------------------------------|-----------|--------------------------|----------------------|-------------------------|------------------------------------------------|--------------------------------|------------------------|
+//! | `l = 1000`, no rule (the paper)      | 126 / 200 | 92                       | 1.7e-2               | 0.30                    | 1.6e-4, 7.2e-4                                 | 4.7e-3                         | 0.34                   |
+//! | `l = 100`, no rule                   | 68        | 50                       | 2.2e-2               | 0.32                    | 5.6e-4, 7.4e-4                                 | 1.7e-2                         | 0.17                   |
+//! | `l = 1`, no rule                     | 10        | 5.9                      | 1.8e-2               | 0.32                    | 4.8e-3, 5.7e-3                                 | 0.14                           | 0.58                   |
+//! | floor 1e-2, onset 1, rate 50         | 10        | 4.2                      | 5.2e-3               | 0.34                    | 1.8e-4, 2.3e-4                                 | 3.0e-2                         | 0.33                   |
+//! | floor 1e-3, onset 1, rate 50         | 1         | 1.7                      | 4.0e-3               | 0.35                    | 1.7e-4, 1.7e-4                                 | 6.4e-2                         | 0.38                   |
+//! | floor 1e-6, onset 1, rate 50         | 0         | 0.80                     | 4.1e-3               | 0.38                    | 8.1e-5, 1.4e-4                                 | 0.12                           | 0.78                   |
+//! | floor 1e-4, onset 0.5, rate 50       | 8         | 9.3                      | 3.7e-3               | 0.36                    | 1.7e-4, 1.3e-4                                 | 4.4e-2                         | 0.40                   |
+//! | floor 1e-4, onset 1, rate unlimited  | 0         | 1.25                     | 3.9e-3               | 0.35                    | 1.3e-4, 1.6e-4                                 | 9.2e-2                         | 0.87                   |
+//! | floor 1e-4, onset 1, rate 10         | 5         | 13                       | 4.0e-3               | 0.35                    | 1.3e-4, 1.6e-4                                 | 9.2e-2                         | 0.33                   |
+//! | **floor 1e-4, onset 1, rate 50 (default)** | 0   | 1.25                     | 3.9e-3               | 0.34                    | 1.3e-4, 1.6e-4                                 | 9.2e-2                         | 0.51                   |
 //!
 //! Over 1,000 schedules the default leaves 0 chattering and 0 over the Panda's velocity limits
-//! (largest `|u|` 1.51 rad/s). The first version of the rule lowered every slack weight by one
-//! common factor: 0 of 200 chattered, but the higher task of a conflict lost its accuracy
-//! (`|h_p(29.9 s)| = 2.9e-3`). With the rule the higher task ends nearer its set than
-//! without it, because the lower one no longer pulls it through `K`, and the lower task ends
-//! farther from its own: at rest in a conflict the slacks keep the ratio `kappa` in `sigma`,
-//! so `delta_low / delta_high` grows to `kappa / sqrt(f_low)`. The hierarchy becomes stricter
-//! while the conflict lasts, closer to what a strict hierarchy of QPs gives; in the paper run
-//! the visual task, below after the swap, ends at `h = -0.73` instead of about `-2e-2`.
+//! (largest `|u|` 1.43 rad/s). The floor is that of a task with nothing below it: a task's slack
+//! is made dearer by the tasks below it (relaxing it by `sigma` forces them to relax by `kappa
+//! sigma`, so its cost is `l A_i sigma^2` with `A_i = 1 + sum_j kappa_ij^2 A_j`, read from the
+//! rows of `K`), and its floor is `floor / A_i`. Without that division a floor of 1e-6 was
+//! needed for 0 chattering runs, and the lower tasks lost more.
+//!
+//! What the rule costs: the lower task of a conflict ends farther from its set. At rest in a
+//! conflict the slacks keep the ratio `kappa` in `sigma`, so `delta_low / delta_high` grows to
+//! `kappa / sqrt(f_low)`: the order becomes stricter while the conflict lasts, and the lower
+//! task gives up even the part of its motion that the higher one would leave free. In the paper
+//! run the position task, below the visual one from 10 to 20 s, ends that stage at `h_p =
+//! -9.2e-2` (30 cm short) instead of `-4.7e-3` (7 cm); after the swap the visual task, below,
+//! ends at `h = -0.23` instead of `-2.1e-2`. Over the random schedules the bottom task's median
+//! `|h|` goes from 0.30 to 0.34, the top task's from 1.7e-2 to 3.9e-3. The first version of the
+//! rule lowered every slack weight by one common factor: 0 of 200 chattered, but the higher
+//! task of a conflict lost its accuracy (`|h_p(29.9 s)| = 2.9e-3`). A rule that would damp only
+//! the conflicting direction of the lower task (as damped least squares does on a projected
+//! Jacobian) is not in the slack formulation; `conflict_damping = "off"` gives the paper's QP.
+//!
 //! In terms of the paper, the rule replaces `K(t)` by `K(t) D(t)`, `D = diag(sqrt(f_i))`:
 //! positive diagonal, so as well-formed as `K` at every instant and Lipschitz in `t`, and
 //! Proposition 6 applies to it as it stands.

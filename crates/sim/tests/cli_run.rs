@@ -990,7 +990,7 @@ fn chattering_and_its_conflict_are_reported() {
             assert_eq!(summary["conflict_damping"], Value::Null);
         } else {
             assert!(line.contains("no chattering"), "{line}");
-            assert_eq!(summary["conflict_damping"]["floor"], 1e-6);
+            assert_eq!(summary["conflict_damping"]["floor"], 1e-4);
             assert!(
                 conflict["slack_weight"].as_f64().unwrap() < 1.0,
                 "{conflict}"

@@ -27,7 +27,7 @@ pub struct ScenarioFile {
     /// Priority ratio `kappa > 1` of the rows `delta_i - delta_j / kappa <= 0` (paper eq. 12).
     pub kappa: f64,
     /// The conflict damping of the slack weights: `"off"` (the paper's QP: `l` everywhere) or a
-    /// table `{ floor, onset, rate }` (each optional; default `floor = 1e-6`, `onset = 1`,
+    /// table `{ floor, onset, rate }` (each optional; default `floor = 1e-4`, `onset = 1`,
     /// `rate = 50` 1/s, which is also the default when the key is absent).
     pub conflict_damping: Option<ConflictDampingSpec>,
     /// How every priority change moves `K(t)`; the CLI's `--switch` overrides it.
