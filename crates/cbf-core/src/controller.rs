@@ -353,11 +353,11 @@ impl<S: ControlAffine> ControllerBuilder<S> {
 }
 
 #[derive(Debug, Clone)]
-struct TaskLayout {
+pub(crate) struct TaskLayout {
     /// The task's rows in the controller's row buffers.
-    rows: Range<usize>,
+    pub(crate) rows: Range<usize>,
     /// Its slack index (soft tasks).
-    soft: Option<usize>,
+    pub(crate) soft: Option<usize>,
 }
 
 /// How the controller warm-starts its backend, chosen once at build from the switch
@@ -439,13 +439,13 @@ pub struct Controller<S, Q, P> {
     k_rows_stale: bool,
     /// The time of the latest step whose input was valid (live events may not start before it).
     last_time: Option<f64>,
-    system: S,
+    pub(crate) system: S,
     solver: Q,
     prioritization: P,
     insertion: InsertionForm,
     names: Vec<String>,
     tasks: Vec<Box<dyn Task<S>>>,
-    layout: Vec<TaskLayout>,
+    pub(crate) layout: Vec<TaskLayout>,
     /// Per row, the input it bounds (single-variable safety rows passed as bounds), else `None`
     /// (a row of `G`).
     bound_input: Vec<Option<usize>>,
@@ -453,23 +453,23 @@ pub struct Controller<S, Q, P> {
     /// of its task (soft tasks).
     dense_rows: Vec<(usize, Option<usize>)>,
     /// `(row, input index)` of every row passed as a bound.
-    bound_rows: Vec<(usize, usize)>,
+    pub(crate) bound_rows: Vec<(usize, usize)>,
     n_x: usize,
-    n_u: usize,
-    n_soft: usize,
+    pub(crate) n_u: usize,
+    pub(crate) n_soft: usize,
     n_dense: usize,
     n_k: usize,
     kinematic: bool,
     f: Vec<f64>,
     g_sys: Vec<f64>,
     dh_dx: Vec<f64>,
-    a: Vec<f64>,
-    b: Vec<f64>,
+    pub(crate) a: Vec<f64>,
+    pub(crate) b: Vec<f64>,
     h: Vec<f64>,
     dh_dt: Vec<f64>,
     k: Vec<f64>,
     rho: Vec<f64>,
-    p: Vec<f64>,
+    pub(crate) p: Vec<f64>,
     q: Vec<f64>,
     g: Vec<f64>,
     h_qp: Vec<f64>,
@@ -490,53 +490,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     /// # Errors
     /// [`StepError`] for bad input; solver trouble is *not* an error (see the type's docs).
     pub fn step(&mut self, x: &[f64], t: f64) -> Result<StepInfo, StepError> {
-        self.check_input(x, t)?;
-        self.last_time = Some(self.last_time.map_or(t, |last| last.max(t)));
-        self.system.prepare(x).map_err(StepError::System)?;
-        if !self.kinematic {
-            self.system.drift(x, &mut self.f);
-            self.system.input_matrix(x, &mut self.g_sys);
-            check_finite_eval("drift f(x)", &self.f).map_err(StepError::System)?;
-            check_finite_eval("input matrix g(x)", &self.g_sys).map_err(StepError::System)?;
-        }
-        if !self.steady.as_ref().is_some_and(|span| span.contains(&t)) {
-            self.read_prioritization(t)?;
-        }
-        for i in 0..self.tasks.len() {
-            self.evaluate_task(i, x, t)
-                .map_err(|source| StepError::Task {
-                    task: self.names[i].clone(),
-                    source,
-                })?;
-        }
-        // h is checked finite in one pass before any class-K function sees it; the rows are then
-        // formed, and dh/dx and the right-hand sides checked in one pass each. `b = -(dh/dt +
-        // dh/dx f + gamma(h))` is finite only if dh/dt is, so dh/dt needs no pass of its own.
-        // Only when a check fails is each task checked field by field before its rows are
-        // formed, so that the error names the first bad task and field.
-        let h_finite = all_finite(&self.h);
-        if h_finite {
-            self.form_all_rows();
-        }
-        let dh_dx = if self.kinematic { &self.a } else { &self.dh_dx };
-        let all_finite = h_finite && all_finite(dh_dx) & all_finite(&self.b);
-        if !all_finite {
-            for i in 0..self.tasks.len() {
-                self.check_task_values(i)
-                    .and_then(|()| {
-                        self.form_rows(i);
-                        let rows = self.layout[i].rows.clone();
-                        match first_non_finite(&self.b[rows.clone()]) {
-                            Some(r) => Err(rhs_error(rows.start + r, self.b[rows.start + r])),
-                            None => Ok(()),
-                        }
-                    })
-                    .map_err(|source| StepError::Task {
-                        task: self.names[i].clone(),
-                        source,
-                    })?;
-            }
-        }
+        self.assemble(x, t)?;
         self.update_slack_weights(t);
         if let Err(reason) = self.fill_qp() {
             self.fallback(x);
@@ -585,6 +539,61 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             iterations,
             solve_time,
         })
+    }
+
+    /// The first half of [`Controller::step`]: checks the input, reads `K(t)` and `rho(t)`,
+    /// evaluates every task and forms its rows `a_r . u >= b_r` (checked finite). The strict
+    /// hierarchy ([`crate::HqpController`]) solves its own QPs from these rows.
+    #[inline]
+    pub(crate) fn assemble(&mut self, x: &[f64], t: f64) -> Result<(), StepError> {
+        self.check_input(x, t)?;
+        self.last_time = Some(self.last_time.map_or(t, |last| last.max(t)));
+        self.system.prepare(x).map_err(StepError::System)?;
+        if !self.kinematic {
+            self.system.drift(x, &mut self.f);
+            self.system.input_matrix(x, &mut self.g_sys);
+            check_finite_eval("drift f(x)", &self.f).map_err(StepError::System)?;
+            check_finite_eval("input matrix g(x)", &self.g_sys).map_err(StepError::System)?;
+        }
+        if !self.steady.as_ref().is_some_and(|span| span.contains(&t)) {
+            self.read_prioritization(t)?;
+        }
+        for i in 0..self.tasks.len() {
+            self.evaluate_task(i, x, t)
+                .map_err(|source| StepError::Task {
+                    task: self.names[i].clone(),
+                    source,
+                })?;
+        }
+        // h is checked finite in one pass before any class-K function sees it; the rows are then
+        // formed, and dh/dx and the right-hand sides checked in one pass each. `b = -(dh/dt +
+        // dh/dx f + gamma(h))` is finite only if dh/dt is, so dh/dt needs no pass of its own.
+        // Only when a check fails is each task checked field by field before its rows are
+        // formed, so that the error names the first bad task and field.
+        let h_finite = all_finite(&self.h);
+        if h_finite {
+            self.form_all_rows();
+        }
+        let dh_dx = if self.kinematic { &self.a } else { &self.dh_dx };
+        let all_finite = h_finite && all_finite(dh_dx) & all_finite(&self.b);
+        if !all_finite {
+            for i in 0..self.tasks.len() {
+                self.check_task_values(i)
+                    .and_then(|()| {
+                        self.form_rows(i);
+                        let rows = self.layout[i].rows.clone();
+                        match first_non_finite(&self.b[rows.clone()]) {
+                            Some(r) => Err(rhs_error(rows.start + r, self.b[rows.start + r])),
+                            None => Ok(()),
+                        }
+                    })
+                    .map_err(|source| StepError::Task {
+                        task: self.names[i].clone(),
+                        source,
+                    })?;
+            }
+        }
+        Ok(())
     }
 
     fn check_input(&self, x: &[f64], t: f64) -> Result<(), StepError> {
@@ -797,22 +806,13 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         if self.bound_rows.is_empty() {
             return Ok(());
         }
-        self.lb[..n_u].fill(f64::NEG_INFINITY);
-        self.ub[..n_u].fill(f64::INFINITY);
-        for &(r, j) in &self.bound_rows {
-            let (c, b) = (self.a[r * n_u + j], self.b[r]);
-            if c > 0.0 {
-                self.lb[j] = self.lb[j].max(b / c);
-            } else if c < 0.0 {
-                self.ub[j] = self.ub[j].min(b / c);
-            } else if b > 0.0 {
-                return Err(FallbackReason::InfeasibleSafetyBound { input: j });
-            }
-        }
-        match (0..n_u).find(|&j| self.lb[j] > self.ub[j]) {
-            Some(input) => Err(FallbackReason::InfeasibleSafetyBound { input }),
-            None => Ok(()),
-        }
+        safety_bounds(
+            &self.a,
+            &self.b,
+            &self.bound_rows,
+            &mut self.lb[..n_u],
+            &mut self.ub[..n_u],
+        )
     }
 
     fn solve(&mut self) -> Result<qp_backends::QpInfo, QpError> {
@@ -1104,6 +1104,35 @@ fn write_k_rows(g: &mut [f64], k: &[f64], n_dense: usize, n_u: usize, n_soft: us
         .zip(k.chunks_exact(n_soft))
     {
         g_row[n_u..].copy_from_slice(k_row);
+    }
+}
+
+/// The bounds `lb <= u <= ub` (length `n_u`) of the safety rows that act on one input each
+/// (`bound_rows`: row `r`, input `j`; `a_rj u_j >= b_r`). Fails when they contradict each other.
+#[inline]
+pub(crate) fn safety_bounds(
+    a: &[f64],
+    b: &[f64],
+    bound_rows: &[(usize, usize)],
+    lb: &mut [f64],
+    ub: &mut [f64],
+) -> Result<(), FallbackReason> {
+    let n_u = lb.len();
+    lb.fill(f64::NEG_INFINITY);
+    ub.fill(f64::INFINITY);
+    for &(r, j) in bound_rows {
+        let (c, b) = (a[r * n_u + j], b[r]);
+        if c > 0.0 {
+            lb[j] = lb[j].max(b / c);
+        } else if c < 0.0 {
+            ub[j] = ub[j].min(b / c);
+        } else if b > 0.0 {
+            return Err(FallbackReason::InfeasibleSafetyBound { input: j });
+        }
+    }
+    match (0..n_u).find(|&j| lb[j] > ub[j]) {
+        Some(input) => Err(FallbackReason::InfeasibleSafetyBound { input }),
+        None => Ok(()),
     }
 }
 

@@ -138,6 +138,15 @@ pub enum ConfigError {
         #[source]
         source: priority::PriorityError,
     },
+    /// A strict hierarchy ([`crate::HqpController::set_levels`]) ranks a name that is not a
+    /// soft task of the controller, or ranks one twice.
+    #[error("the hierarchy ranks '{name}', which is {why}")]
+    HierarchyTask {
+        /// The name in the hierarchy.
+        name: String,
+        /// `"no soft task of the controller"` or `"ranked twice"`.
+        why: &'static str,
+    },
     /// The QP backend refused its setup.
     #[error("QP backend: {0}")]
     Solver(#[from] QpError),

@@ -168,3 +168,82 @@ fn two_safety_tasks_and_one_soft() {
         "{x:?}"
     );
 }
+
+/// The strict hierarchy of QPs, the baseline: level 1 is the QP of its task alone (the same
+/// numbers as a controller with only that task), a lower task compatible with it is met in
+/// what it leaves free, a conflicting one gives way entirely, the safety row stays hard at
+/// every level, and bad hierarchies are refused by name.
+#[test]
+fn the_strict_hierarchy_baseline() {
+    use cbf_core::HqpController;
+    let l = 1e3;
+    let build = |tasks: &[(&str, Vec<usize>, Vec<f64>)], safety: bool| {
+        let mut b = ControllerBuilder::new(VelocityResolved::new(2)).slack_weight(l);
+        if safety {
+            b = b.task("disc", disc_safety(1.0, 1.0));
+        }
+        for (name, idx, target) in tasks {
+            b = b.task(*name, track(idx, target, 1.0, 1.0));
+        }
+        // One level with every task (the hierarchy ignores it; a controller alone needs it).
+        let names: Vec<&str> = tasks.iter().map(|t| t.0).collect();
+        let all = vec![(0..names.len()).collect()];
+        b.build::<ActiveSetSolver, _>(stack(all, &names), Default::default())
+            .unwrap()
+    };
+    let x = [0.3, -0.2];
+    // Level 1 alone against a controller with only that task.
+    let up = ("up", vec![0], vec![2.0]);
+    let mut alone = build(std::slice::from_ref(&up), true);
+    assert!(alone.step(&x, 0.0).unwrap().is_solved());
+    let down = ("down", vec![0, 1], vec![-2.0, 0.5]);
+    let side = ("side", vec![1], vec![0.5]);
+    let mut hqp = HqpController::new(
+        build(&[up.clone(), down.clone(), side.clone()], true),
+        Default::default(),
+    );
+    hqp.set_levels(&[vec!["up"], vec!["down"]]).unwrap();
+    assert!(hqp.step(&x, 0.0).unwrap().is_solved());
+    // "up" is level 1 and "down" conflicts with it on x0: level 2 must keep up's row at its
+    // optimum, so up's slack is the one it has alone and the command moves x0 the same way.
+    assert!((hqp.delta(1) - alone.slacks()[0]).abs() < 1e-9, "{hqp:?}");
+    let a = alone.u()[0];
+    assert!(
+        (hqp.u()[0] - a).abs() <= 1e-6 * (1.0 + a.abs()),
+        "{:?} vs {a}",
+        hqp.u()
+    );
+    assert!(hqp.delta(2) > 0.0);
+    // "side" (x1 -> 0.5) is compatible with "up": under it, it is met as if alone.
+    hqp.set_levels(&[vec!["up"], vec!["side"]]).unwrap();
+    assert!(hqp.step(&x, 0.0).unwrap().is_solved());
+    let mut side_alone = build(std::slice::from_ref(&side), true);
+    assert!(side_alone.step(&x, 0.0).unwrap().is_solved());
+    assert!(
+        (hqp.u()[1] - side_alone.u()[1]).abs() < 1e-6,
+        "{:?}",
+        hqp.u()
+    );
+    assert_eq!(hqp.delta(2), 0.0, "down takes no part");
+    // The safety row holds at every level: from the rim, every task pulls outwards.
+    hqp.set_levels(&[vec!["down"], vec!["up"]]).unwrap();
+    let rim = [0.999, 0.0];
+    assert!(hqp.step(&rim, 0.0).unwrap().is_solved());
+    let disc = hqp.controller().report(0).unwrap();
+    assert!(disc.h_min() > 0.0);
+    let (c, a) = (disc.h_min(), 2.0 * rim[0]);
+    // h = 1 - |x|^2: dh/dt = -2 x . u >= -alpha h.
+    assert!(-a * hqp.u()[0] >= -c - 1e-9, "{:?}", hqp.u());
+    // Bad hierarchies.
+    for (levels, needle) in [
+        (
+            vec![vec!["up"], vec!["nope"]],
+            "'nope', which is no soft task",
+        ),
+        (vec![vec!["disc"]], "'disc', which is no soft task"),
+        (vec![vec!["up"], vec!["up"]], "'up', which is ranked twice"),
+    ] {
+        let err = hqp.set_levels(&levels).unwrap_err().to_string();
+        assert!(err.contains(needle), "{err}");
+    }
+}
