@@ -4,12 +4,15 @@
 
 use crate::limits::CommandLimits;
 use crate::scenario::{
-    EventAction, InsertionSpec, Problem, ProfileSpec, RobotSource, Scenario, ScenarioError,
-    SwitchSpec, Target, TaskParams,
+    ControllerSpec, EventAction, InsertionSpec, Problem, ProfileSpec, RobotSource, Scenario,
+    ScenarioError, SwitchSpec, Target, TaskParams,
 };
 use crate::simulate::RunOptions;
 use cbf_core::robot::{joint_limits, FramePosition, PointFeature, RobotSystem};
-use cbf_core::{Barrier, CbfTask, ClassK, Controller, ControllerBuilder, Tracking};
+use cbf_core::{
+    Barrier, CbfTask, ClassK, Controller, ControllerBuilder, HqpController, StepError, StepInfo,
+    Tracking,
+};
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3};
 use priority::{
     Event, InsertionForm, Profile, Schedule, ScheduleSpec, Slot, TaskSet, TransitionMethod,
@@ -24,6 +27,9 @@ pub type ScenarioController = Controller<RobotSystem, AnySolver, Schedule>;
 pub struct Built {
     /// The controller, tasks in scenario order.
     pub controller: ScenarioController,
+    /// With `controller = "hqp"`: the strict hierarchy that runs instead (over a controller of
+    /// its own with the same tasks), and the levels the events give it over time.
+    pub hierarchy: Option<Hierarchy>,
     /// The backend's name.
     pub backend: &'static str,
     /// The transition method word.
@@ -34,6 +40,130 @@ pub struct Built {
     pub panda: bool,
     /// What the summary checks the commands against (`limits_ok`).
     pub limits: CommandLimits,
+}
+
+/// The strict hierarchy of a scenario: an [`HqpController`] and the levels of its soft tasks,
+/// switched at each event's start time (an insertion adds the task at once, a removal takes it
+/// out, a swap exchanges two levels; `tau` and the profile play no part).
+pub struct Hierarchy {
+    /// The hierarchy of QPs.
+    pub hqp: HqpController<RobotSystem, AnySolver, Schedule>,
+    /// The events, in time order: start time and action.
+    events: Vec<(f64, EventAction)>,
+    /// Events applied so far.
+    applied: usize,
+    /// The current levels (task indices), highest first.
+    levels: Vec<Vec<usize>>,
+    /// Task names, by index.
+    names: Vec<String>,
+}
+
+impl Hierarchy {
+    fn new(
+        scenario: &Scenario,
+        hqp: HqpController<RobotSystem, AnySolver, Schedule>,
+    ) -> Result<Self, ScenarioError> {
+        let mut hierarchy = Self {
+            hqp,
+            events: scenario
+                .events
+                .iter()
+                .map(|e| (e.t, e.action.clone()))
+                .collect(),
+            applied: 0,
+            levels: Vec::new(),
+            names: scenario.tasks.iter().map(|t| t.name.clone()).collect(),
+        };
+        // Every hierarchy the events lead to, set once here, so that `advance` cannot fail.
+        let refused = |e| scenario.error("controller", Problem::Controller(e));
+        hierarchy.set().map_err(refused)?;
+        for k in 0..hierarchy.events.len() {
+            apply(&mut hierarchy.levels, &hierarchy.events[k].1);
+            hierarchy.set().map_err(refused)?;
+        }
+        hierarchy.levels.clear();
+        hierarchy.set().map_err(refused)?;
+        Ok(hierarchy)
+    }
+
+    /// Applies the events that start at or before `t`; sets the new levels if they changed
+    /// (allocates then, at event times only).
+    pub fn advance(&mut self, t: f64) {
+        let before = self.applied;
+        while let Some((start, action)) = self.events.get(self.applied) {
+            if *start > t {
+                break;
+            }
+            apply(&mut self.levels, action);
+            self.applied += 1;
+        }
+        if self.applied != before {
+            self.set()
+                .expect("every hierarchy of the events was set at build");
+        }
+    }
+
+    fn set(&mut self) -> Result<(), cbf_core::ConfigError> {
+        let names: Vec<Vec<&str>> = (self.levels.iter())
+            .map(|l| l.iter().map(|&i| self.names[i].as_str()).collect())
+            .collect();
+        self.hqp.set_levels(&names)
+    }
+
+    /// The current levels (task indices), highest first.
+    pub fn levels(&self) -> &[Vec<usize>] {
+        &self.levels
+    }
+}
+
+/// One event on a stack of levels (task indices, highest first), at once.
+fn apply(levels: &mut Vec<Vec<usize>>, action: &EventAction) {
+    match *action {
+        EventAction::Insert { task, level } => match level {
+            Some(l) if l < levels.len() => levels[l].push(task),
+            _ => levels.push(vec![task]),
+        },
+        EventAction::Remove { task } => {
+            for level in levels.iter_mut() {
+                level.retain(|&x| x != task);
+            }
+            levels.retain(|l| !l.is_empty());
+        }
+        EventAction::Swap { a, b } => {
+            let find = |x: usize| levels.iter().position(|l| l.contains(&x));
+            if let (Some(la), Some(lb)) = (find(a), find(b)) {
+                if la != lb {
+                    for x in levels[la].iter_mut().filter(|x| **x == a) {
+                        *x = b;
+                    }
+                    for x in levels[lb].iter_mut().filter(|x| **x == b) {
+                        *x = a;
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Built {
+    /// One control step of whichever controller the scenario runs.
+    ///
+    /// # Errors
+    /// The controller's [`cbf_core::StepError`].
+    pub fn step(&mut self, x: &[f64], t: f64) -> Result<StepInfo, StepError> {
+        match &mut self.hierarchy {
+            Some(h) => h.hqp.step(x, t),
+            None => self.controller.step(x, t),
+        }
+    }
+
+    /// The command of the last step.
+    pub fn u(&self) -> &[f64] {
+        match &self.hierarchy {
+            Some(h) => h.hqp.u(),
+            None => self.controller.u(),
+        }
+    }
 }
 
 impl std::fmt::Debug for Built {
@@ -69,6 +199,24 @@ impl cbf_core::Target for Target {
 /// A [`ScenarioError`] naming the field: an unreadable or invalid URDF, a `q0` or target of the
 /// wrong length, a point behind the camera at `q0`, an unknown backend.
 pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, ScenarioError> {
+    let mut built = build_slack(scenario, options)?;
+    if options.controller.unwrap_or(scenario.controller) == ControllerSpec::Hqp {
+        // The hierarchy owns a controller of its own (the same tasks and rows); `controller`
+        // stays for its kinematics and names.
+        let inner = build_slack(scenario, options)?.controller;
+        let settings = AnySettings::for_backend(
+            Backend::from_name(built.backend).expect("the backend was resolved"),
+        );
+        built.hierarchy = Some(Hierarchy::new(
+            scenario,
+            HqpController::new(inner, settings),
+        )?);
+    }
+    Ok(built)
+}
+
+/// The slack controller of `scenario` (the paper's QP), as [`build`] without the hierarchy.
+fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, ScenarioError> {
     let chain = chain(scenario)?;
     let n = chain.dof();
     if scenario.q0.len() != n {
@@ -191,6 +339,7 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
         .map_err(|e| scenario.error("tasks", Problem::Controller(e)))?;
     Ok(Built {
         controller,
+        hierarchy: None,
         backend: backend.name(),
         switch: switch_word(switch),
         insertion: insertion_word(insertion),

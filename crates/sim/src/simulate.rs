@@ -10,7 +10,8 @@ use crate::output::{OutputError, Staging};
 use crate::plot::{Figure, PlotError};
 use crate::replay::{replay_html, ReplayError, REPLAY_FILE, SCENARIO_FILE};
 use crate::scenario::{
-    EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError, SwitchSpec, TaskParams,
+    ControllerSpec, EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError,
+    SwitchSpec, TaskParams,
 };
 use crate::summary::{ConflictSummary, Fallback, RunFacts, Summary};
 use crate::trace::{StepRecord, Trace, TraceFull};
@@ -29,6 +30,8 @@ pub struct RunOptions {
     pub switch: Option<SwitchSpec>,
     /// Insertion form.
     pub insertion: Option<InsertionSpec>,
+    /// The controller (`slack` or `hqp`), over the scenario's `controller`.
+    pub controller: Option<ControllerSpec>,
     /// Measure wall times (`false` writes 0 in the timing columns, for byte-identical traces).
     pub timing: bool,
 }
@@ -209,9 +212,11 @@ impl<'s> Simulation<'s> {
             t,
             source,
         };
-        let controller = &mut self.built.controller;
+        if let Some(hierarchy) = &mut self.built.hierarchy {
+            hierarchy.advance(t);
+        }
         let start = self.timing.then(Instant::now);
-        let info = controller.step(&self.q, t).map_err(|e| step_failed(t, e))?;
+        let info = self.built.step(&self.q, t).map_err(|e| step_failed(t, e))?;
         let step_us = start.map_or(0.0, |s| s.elapsed().as_secs_f64() * 1e6);
         if let StepOutcome::Fallback(reason) = &info.outcome {
             self.non_optimal_steps += 1;
@@ -223,13 +228,19 @@ impl<'s> Simulation<'s> {
                 });
             }
         }
-        if controller.conflict_damping().is_off() {
+        let hierarchy = self.built.hierarchy.as_ref().map(|h| &h.hqp);
+        let controller = &mut self.built.controller;
+        if hierarchy.is_none() && controller.conflict_damping().is_off() {
             // The diagnostics the damping computes anyway, for the summary.
             controller.measure_conflicts();
         }
+        let controller = hierarchy.map_or(&*controller, |h| h.controller());
         for (i, report) in controller.reports().enumerate() {
             self.h[i] = report.h_min();
-            self.delta[i] = report.delta;
+            self.delta[i] = hierarchy.map_or(report.delta, |h| h.delta(i));
+            if hierarchy.is_some() {
+                continue;
+            }
             if let Some(c) = report.conflict {
                 if self.worst_conflict.is_none_or(|w| c.measure > w.4) {
                     let with = scenario.tasks.iter().position(|t| t.name == c.with);
@@ -246,14 +257,15 @@ impl<'s> Simulation<'s> {
         self.trace.record(&StepRecord {
             t,
             q: &self.q,
-            u: controller.u(),
+            u: self.built.u(),
             h: &self.h,
             delta: &self.delta,
             iterations: info.iterations,
             solve_us,
             step_us,
         })?;
-        if observer.wants_qps() {
+        if observer.wants_qps() && self.built.hierarchy.is_none() {
+            let controller = &self.built.controller;
             let qp = controller.last_qp();
             observer
                 .qp(t, n, &qp, &controller.last_solution().x)
@@ -261,23 +273,23 @@ impl<'s> Simulation<'s> {
         }
         match scenario.integrator {
             IntegratorSpec::Euler => {
-                for (qj, uj) in self.q.iter_mut().zip(controller.u()) {
+                for (qj, uj) in self.q.iter_mut().zip(self.built.u()) {
                     *qj += dt * uj;
                 }
             }
             IntegratorSpec::Rk4 => {
                 // q' = u(q, t) with the QP re-solved at the stages; row k keeps the stage-1 command.
                 let stage = &mut self.stage;
-                stage.k[0].copy_from_slice(controller.u());
+                stage.k[0].copy_from_slice(self.built.u());
                 for c in 1..4 {
                     let s = if c == 3 { 1.0 } else { 0.5 };
                     for j in 0..n {
                         stage.x[j] = self.q[j] + s * dt * stage.k[c - 1][j];
                     }
-                    controller
+                    self.built
                         .step(&stage.x, t + s * dt)
                         .map_err(|e| step_failed(t + s * dt, e))?;
-                    stage.k[c].copy_from_slice(controller.u());
+                    stage.k[c].copy_from_slice(self.built.u());
                 }
                 let k = &stage.k;
                 for (j, qj) in self.q.iter_mut().enumerate() {
@@ -292,6 +304,11 @@ impl<'s> Simulation<'s> {
 
     /// Ends the run: the trace and its summary (`wall_time_s` as measured by the caller).
     pub fn finish(self, wall_time_s: f64) -> RunOutput {
+        let controller = if self.built.hierarchy.is_some() {
+            "hqp"
+        } else {
+            "slack"
+        };
         let Built {
             backend,
             switch,
@@ -313,6 +330,7 @@ impl<'s> Simulation<'s> {
             });
         let facts = RunFacts {
             backend,
+            controller,
             switch,
             insertion,
             wall_time_s,

@@ -94,6 +94,9 @@ pub struct Summary {
     pub scenario_dir: String,
     /// QP backend used.
     pub backend: String,
+    /// The controller that ran the tasks: `slack` (one QP, the paper's) or `hqp` (a strict
+    /// hierarchy of QPs).
+    pub controller: &'static str,
     /// Priority transition method used (`jump`, `linear`, `rotate`).
     pub switch: &'static str,
     /// Insertion form used (`paper`, `inert`).
@@ -168,6 +171,8 @@ pub struct Fallback {
 pub struct RunFacts<'a> {
     /// Backend name.
     pub backend: &'a str,
+    /// `slack` or `hqp`.
+    pub controller: &'static str,
     /// Transition method word.
     pub switch: &'static str,
     /// Insertion form word.
@@ -262,6 +267,7 @@ impl Summary {
                 .display()
                 .to_string(),
             backend: facts.backend.to_owned(),
+            controller: facts.controller,
             switch: facts.switch,
             insertion: facts.insertion,
             dt: scenario.dt,

@@ -256,3 +256,9 @@ fn conflict_damping_takes_off_or_a_table() {
         "did not match",
     );
 }
+
+#[test]
+fn controller_is_slack_or_hqp() {
+    let text = replaced("kappa = 30.0", "controller = \"pid\"\nkappa = 30.0");
+    assert_rejected("controller", &text, "controller", "unknown variant `pid`");
+}

@@ -999,3 +999,43 @@ fn chattering_and_its_conflict_are_reported() {
     }
     fs::remove_dir_all(&dir).expect("cleanup");
 }
+
+/// `--controller hqp` runs the strict hierarchy (the summary says so) and refuses `--dump-qps`
+/// (one QP per level, not the slack controller's one) before writing anything.
+#[test]
+fn the_hqp_controller_from_the_command_line() {
+    let dir = scratch("hqp");
+    let scenario = short_conflict(&dir, "0.5");
+    let out = dir.join("out");
+    let result = cbf(&[
+        "run",
+        path_str(&scenario),
+        "--controller",
+        "hqp",
+        "--out",
+        path_str(&out),
+        "--no-plot",
+        "--no-replay",
+    ]);
+    assert!(result.status.success(), "{result:?}");
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["controller"], "hqp");
+    assert_eq!(summary["non_optimal_steps"], 0);
+    let refused = dir.join("refused");
+    let result = cbf(&[
+        "run",
+        path_str(&scenario),
+        "--controller",
+        "hqp",
+        "--dump-qps",
+        path_str(&dir.join("qps.jsonl")),
+        "--out",
+        path_str(&refused),
+    ]);
+    assert_eq!(result.status.code(), Some(2), "{result:?}");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(stderr.contains("--dump-qps"), "{stderr}");
+    assert!(!refused.exists() && !dir.join("qps.jsonl").exists());
+    fs::remove_dir_all(&dir).expect("cleanup");
+}

@@ -194,3 +194,51 @@ fn a_start_outside_a_joint_limit_recovers() {
         assert!(v <= limit, "joint {j}: |u| = {v} > {limit}");
     }
 }
+
+/// The strict hierarchy (`controller = "hqp"`) on the paper's scenario: every QP solved, the
+/// higher task met at every stage, the lower one as near as what the higher leaves free, and
+/// the command jumps at the events (the hierarchy switches at once), which the slack
+/// controller's does not.
+#[test]
+fn the_strict_hierarchy_runs_the_paper_scenario() {
+    use sim::scenario::ControllerSpec;
+    let scenario = default_scenario().load().expect("parses");
+    let options = RunOptions {
+        controller: Some(ControllerSpec::Hqp),
+        ..RunOptions::default()
+    };
+    let out = run_scenario(&scenario, &options, &mut NoObserver).expect("runs");
+    let s = &out.summary;
+    assert_eq!(s.controller, "hqp");
+    assert_eq!(s.non_optimal_steps, 0);
+    let (v, p) = (column(&out.trace, "visual"), column(&out.trace, "position"));
+    assert!(h_at(&out.trace, v, 9.9).abs() < 2e-4);
+    assert!(h_at(&out.trace, v, 19.9).abs() < 1e-4, "visual on top");
+    assert!(
+        h_at(&out.trace, p, 19.9).abs() < 1e-2,
+        "position below, in what is left"
+    );
+    assert!(h_at(&out.trace, p, 29.9).abs() < 2e-3, "position on top");
+    assert!(h_at(&out.trace, v, 29.9) < -1e-3, "visual below gives way");
+    // The largest change of the command in one step, at the insertion at 10 s and the swap at
+    // 20 s: the hierarchy jumps, the slack controller (rotate) moves by a small fraction.
+    let jump = |trace: &Trace, t0: f64| {
+        let k0 = (t0 / scenario.dt).round() as usize;
+        (k0 - 2..k0 + 5)
+            .map(|k| {
+                (0..trace.n_joints())
+                    .map(|j| (trace.u(k + 1)[j] - trace.u(k)[j]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+    };
+    let slack = run(None, None);
+    for t0 in [10.0, 20.0] {
+        let (hqp, smooth) = (jump(&out.trace, t0), jump(&slack.trace, t0));
+        assert!(
+            hqp > 0.05 && smooth < 0.1 * hqp,
+            "at {t0} s: {hqp} vs {smooth}"
+        );
+    }
+    assert_eq!(slack.summary.controller, "slack");
+}

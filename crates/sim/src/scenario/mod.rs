@@ -15,7 +15,9 @@ mod validate;
 pub use embedded::{default_scenario, embedded, EmbeddedScenario, DEFAULT_SCENARIO, EMBEDDED};
 pub use error::{Problem, ScenarioError};
 pub use locate::{locate, Location};
-pub use schema::{EventKind, InsertionSpec, IntegratorSpec, ProfileSpec, SwitchSpec, TaskKind};
+pub use schema::{
+    ControllerSpec, EventKind, InsertionSpec, IntegratorSpec, ProfileSpec, SwitchSpec, TaskKind,
+};
 pub use target::Target;
 
 use std::path::PathBuf;
@@ -51,6 +53,8 @@ pub struct Scenario {
     pub kappa: f64,
     /// The conflict damping of the slack weights.
     pub conflict_damping: cbf_core::ConflictDamping,
+    /// The controller that executes the tasks.
+    pub controller: ControllerSpec,
     /// Transition method of priority changes.
     pub switch: SwitchSpec,
     /// Insertion form.

@@ -30,6 +30,10 @@ pub struct ScenarioFile {
     /// table `{ floor, onset, rate }` (each optional; default `floor = 1e-4`, `onset = 1`,
     /// `rate = 50` 1/s, which is also the default when the key is absent).
     pub conflict_damping: Option<ConflictDampingSpec>,
+    /// Which controller runs the tasks: `slack` (the paper's, default) or `hqp` (a strict
+    /// hierarchy of QPs, the baseline); the CLI's `--controller` overrides it.
+    #[serde(default)]
+    pub controller: ControllerSpec,
     /// How every priority change moves `K(t)`; the CLI's `--switch` overrides it.
     #[serde(default)]
     pub switch: SwitchSpec,
@@ -84,6 +88,18 @@ pub enum IntegratorSpec {
     Euler,
     /// Classic fourth-order Runge-Kutta on `q' = u(q, t)`, re-solving the QP at the stages.
     Rk4,
+}
+
+/// The controller that executes the tasks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerSpec {
+    /// One QP with prioritized slacks (paper eq. 13).
+    #[default]
+    Slack,
+    /// A strict hierarchy of QPs, one per priority level (`cbf_core::HqpController`): priority
+    /// changes switch the hierarchy at the event time (no `tau`, no `rho`).
+    Hqp,
 }
 
 /// Transition method of priority changes (mirrors `priority::TransitionMethod`).

@@ -81,6 +81,7 @@ pub(super) fn parse(
         l,
         kappa: file.kappa,
         conflict_damping,
+        controller: file.controller,
         switch: file.switch,
         insertion: file.insertion,
         robot,

@@ -7,7 +7,9 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use qp_backends::QpRef;
 use sim::output::Staging;
-use sim::scenario::{embedded, InsertionSpec, Scenario, SwitchSpec, DEFAULT_SCENARIO, EMBEDDED};
+use sim::scenario::{
+    embedded, ControllerSpec, InsertionSpec, Scenario, SwitchSpec, DEFAULT_SCENARIO, EMBEDDED,
+};
 use sim::simulate::{
     stage_outputs, Observer, OutputOptions, RunError, RunOptions, Simulation, OUTPUT_FILES,
 };
@@ -41,6 +43,9 @@ pub struct RunArgs {
     /// How inserted tasks use rho(t); overrides the scenario's.
     #[arg(long, value_enum)]
     insertion: Option<Insertion>,
+    /// Which controller executes the tasks; overrides the scenario's `controller`.
+    #[arg(long, value_enum)]
+    controller: Option<ControllerKind>,
     /// Write every QP of the run to FILE, one JSON object per line (the QP format plus "t",
     /// "n_u" and the solution "x"). Any path, inside DIR too (its directory is created if
     /// missing); written like the outputs, to a temporary file renamed at the end.
@@ -75,6 +80,15 @@ enum Switch {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
+enum ControllerKind {
+    /// One QP with prioritized slacks (the paper's method).
+    Slack,
+    /// A strict hierarchy of QPs, one per priority level (the baseline; priority changes
+    /// switch it at the event time).
+    Hqp,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
 enum Insertion {
     /// The paper's a.u + delta >= rho b.
     Paper,
@@ -106,8 +120,19 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             Insertion::Paper => InsertionSpec::Paper,
             Insertion::Inert => InsertionSpec::Inert,
         }),
+        controller: args.controller.map(|c| match c {
+            ControllerKind::Slack => ControllerSpec::Slack,
+            ControllerKind::Hqp => ControllerSpec::Hqp,
+        }),
         timing: !args.no_timing,
     };
+    let hqp = options.controller.unwrap_or(scenario.controller) == ControllerSpec::Hqp;
+    if hqp && args.dump_qps.is_some() {
+        return Err(Failure::input(
+            "--dump-qps: the strict hierarchy solves one QP per level; dumps are of the slack \
+             controller's single QP (--controller slack)",
+        ));
+    }
     // Bad input first (the scenario against its robot), then the places to write, both before
     // the run; only then is anything created on disk.
     let mut simulation = Simulation::new(&scenario, &options).map_err(|e| match e {
