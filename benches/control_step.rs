@@ -1,6 +1,7 @@
 //! The whole control step of the default scenario (the paper's experiment on the Panda):
 //! kinematics (forward pass, tip and camera Jacobians, image Jacobian) + assembly of the QP
-//! (paper eq. 12/13) + solve, per backend, in one criterion run so the ratio is like for like.
+//! (paper eq. 12/13) + solve, per backend, in one criterion run so the ratio is like for like;
+//! and the strict hierarchy of QPs on the same states (`hqp-<backend>`), the baseline.
 //!
 //! The states are those of a real closed-loop run: all 30,001 steps of the 30 s scenario at 1 kHz
 //! (the three phases: visual task alone, both tasks, swapped), visited in order at their own
@@ -9,7 +10,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use sim::build::build;
-use sim::scenario::default_scenario;
+use sim::scenario::{default_scenario, ControllerSpec};
 use sim::simulate::{run_scenario, NoObserver, RunOptions};
 use std::hint::black_box;
 
@@ -40,6 +41,27 @@ fn control_step(c: &mut Criterion) {
                 k = if k + 1 == n_states { 0 } else { k + 1 };
                 let (t, q) = (k as f64 * scenario.dt, &states[k * dof..(k + 1) * dof]);
                 black_box(controller.step(q, t).expect("a valid state"))
+            })
+        });
+    }
+    // The strict hierarchy of QPs (the baseline) on the same states: one QP per level, its
+    // levels switched at the events (a level change re-sizes its QPs, at the events only).
+    for backend in qp_backends::available_backends() {
+        let options = RunOptions {
+            backend: Some((*backend).to_owned()),
+            controller: Some(ControllerSpec::Hqp),
+            ..RunOptions::default()
+        };
+        let mut built = build(&scenario, &options).expect("it builds");
+        let mut k = 0;
+        group.bench_function(format!("hqp-{backend}"), |b| {
+            b.iter(|| {
+                k = if k + 1 == n_states { 0 } else { k + 1 };
+                let (t, q) = (k as f64 * scenario.dt, &states[k * dof..(k + 1) * dof]);
+                if let Some(hierarchy) = &mut built.hierarchy {
+                    hierarchy.advance(t);
+                }
+                black_box(built.step(q, t).expect("a valid state"))
             })
         });
     }

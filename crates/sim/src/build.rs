@@ -87,8 +87,15 @@ impl Hierarchy {
     }
 
     /// Applies the events that start at or before `t`; sets the new levels if they changed
-    /// (allocates then, at event times only).
+    /// (allocates then, at event times only). A `t` before the last event applied starts again
+    /// from the empty hierarchy.
     pub fn advance(&mut self, t: f64) {
+        if self.applied > 0 && t < self.events[self.applied - 1].0 {
+            self.applied = 0;
+            self.levels.clear();
+            self.set()
+                .expect("every hierarchy of the events was set at build");
+        }
         let before = self.applied;
         while let Some((start, action)) = self.events.get(self.applied) {
             if *start > t {
