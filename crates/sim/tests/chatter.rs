@@ -256,7 +256,12 @@ fn final_levels(s: &Scenario) -> Option<Vec<Vec<usize>>> {
 /// Runs `s` (explicit Euler at its `dt`, as the scenario's `integrator = "euler"`) with the
 /// controller's conflict rule `damping`; panics if a QP fails or the joint limits break.
 fn run(s: &Scenario, damping: ConflictDamping) -> Outcome {
-    let mut built = build(s, &RunOptions::default()).expect("the scenario builds");
+    // CHATTER_BACKEND=clarabel runs the comparison on the other backend.
+    let options = RunOptions {
+        backend: std::env::var("CHATTER_BACKEND").ok(),
+        ..RunOptions::default()
+    };
+    let mut built = build(s, &options).expect("the scenario builds");
     let ctl = &mut built.controller;
     ctl.set_conflict_damping(damping);
     let mut q = s.q0.clone();
