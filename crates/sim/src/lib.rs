@@ -93,4 +93,5 @@ pub mod replay;
 pub mod scenario;
 pub mod simulate;
 pub mod summary;
+pub mod sweep;
 pub mod trace;

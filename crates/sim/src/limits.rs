@@ -96,7 +96,7 @@ pub struct CommandCheck {
 
 /// Checks commands `u(k)` (one slice of `n` joint velocities per step, `dt` apart, step `k` at
 /// time `t(k)`) against `limits` (`None`: the maxima only). A limit list shorter than `n` leaves
-/// the joints beyond it unchecked.
+/// the joints beyond it unchecked. The same check as a [`CommandChecker`] fed step by step.
 pub fn check_commands<'a>(
     n: usize,
     dt: f64,
@@ -105,28 +105,84 @@ pub fn check_commands<'a>(
     u: impl Fn(usize) -> &'a [f64],
     limits: Option<&CommandLimits>,
 ) -> CommandCheck {
-    let mut check = CommandCheck {
-        max_abs_qdot: vec![0.0; n],
-        max_abs_qddot: vec![0.0; n],
-        max_abs_qdddot: vec![0.0; n],
-        first_violation: None,
-    };
-    let limit = |list: Option<&Vec<f64>>, j: usize| {
-        list.and_then(|l| l.get(j).copied())
-            .unwrap_or(f64::INFINITY)
-    };
-    let zeros = vec![0.0; n];
-    let (mut prev, mut prev2): (&[f64], &[f64]) = (&zeros, &zeros);
+    let mut checker = CommandChecker::new(n, dt, limits);
     for k in 0..steps {
-        let now = u(k);
-        for j in 0..n {
+        checker.push(t(k), u(k));
+    }
+    checker.finish()
+}
+
+/// The largest `|du/dt|` of a command sequence: where and when.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Peak {
+    /// The magnitude, rad/s^2 (m/s^2); 0 for an empty or constant-zero sequence.
+    pub value: f64,
+    /// Time of the command, s (the first time the peak was reached).
+    pub t: f64,
+    /// Joint index (0-based; the lowest joint at that time).
+    pub joint: usize,
+}
+
+/// [`check_commands`] as a stream: [`CommandChecker::push`] one command at a time, without
+/// keeping them (its buffers are allocated once, in [`CommandChecker::new`]), then
+/// [`CommandChecker::finish`]. The result is the same, bit for bit.
+#[derive(Debug, Clone)]
+pub struct CommandChecker<'l> {
+    dt: f64,
+    limits: Option<&'l CommandLimits>,
+    check: CommandCheck,
+    prev: Vec<f64>,
+    prev2: Vec<f64>,
+    peak: Peak,
+}
+
+impl<'l> CommandChecker<'l> {
+    /// A checker of `n` joints at period `dt` against `limits` (`None`: the maxima only); the
+    /// arm is at rest before the first command.
+    pub fn new(n: usize, dt: f64, limits: Option<&'l CommandLimits>) -> Self {
+        Self {
+            dt,
+            limits,
+            check: CommandCheck {
+                max_abs_qdot: vec![0.0; n],
+                max_abs_qddot: vec![0.0; n],
+                max_abs_qdddot: vec![0.0; n],
+                first_violation: None,
+            },
+            prev: vec![0.0; n],
+            prev2: vec![0.0; n],
+            peak: Peak {
+                value: 0.0,
+                t: 0.0,
+                joint: 0,
+            },
+        }
+    }
+
+    /// The command `now` (one value per joint) at time `t` (s).
+    pub fn push(&mut self, t: f64, now: &[f64]) {
+        let dt = self.dt;
+        let check = &mut self.check;
+        let limit = |list: Option<&Vec<f64>>, j: usize| {
+            list.and_then(|l| l.get(j).copied())
+                .unwrap_or(f64::INFINITY)
+        };
+        for j in 0..self.prev.len() {
+            let (prev, prev2) = (self.prev[j], self.prev2[j]);
             let v = now[j];
-            let a = (now[j] - prev[j]) / dt;
-            let jerk = (now[j] - 2.0 * prev[j] + prev2[j]) / (dt * dt);
+            let a = (now[j] - prev) / dt;
+            let jerk = (now[j] - 2.0 * prev + prev2) / (dt * dt);
             check.max_abs_qdot[j] = check.max_abs_qdot[j].max(v.abs());
             check.max_abs_qddot[j] = check.max_abs_qddot[j].max(a.abs());
             check.max_abs_qdddot[j] = check.max_abs_qdddot[j].max(jerk.abs());
-            if let (Some(l), None) = (limits, check.first_violation) {
+            if a.abs() > self.peak.value {
+                self.peak = Peak {
+                    value: a.abs(),
+                    t,
+                    joint: j,
+                };
+            }
+            if let (Some(l), None) = (self.limits, check.first_violation) {
                 let tests = [
                     (Quantity::Velocity, v, limit(Some(&l.velocity), j)),
                     (Quantity::Acceleration, a, limit(l.acceleration.as_ref(), j)),
@@ -140,17 +196,32 @@ pub fn check_commands<'a>(
                     check.first_violation = Some(Violation {
                         quantity,
                         joint: j,
-                        t: t(k),
+                        t,
                         value,
                         limit,
                     });
                 }
             }
         }
-        prev2 = prev;
-        prev = now;
+        std::mem::swap(&mut self.prev, &mut self.prev2);
+        self.prev.copy_from_slice(&now[..self.prev2.len()]);
     }
-    check
+
+    /// The first violation so far.
+    pub fn first_violation(&self) -> Option<&Violation> {
+        self.check.first_violation.as_ref()
+    }
+
+    /// The largest `|du/dt|` so far (equal to the largest entry of
+    /// [`CommandCheck::max_abs_qddot`]).
+    pub fn peak_qddot(&self) -> Peak {
+        self.peak
+    }
+
+    /// The check of every command pushed.
+    pub fn finish(self) -> CommandCheck {
+        self.check
+    }
 }
 
 #[cfg(test)]

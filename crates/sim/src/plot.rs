@@ -19,7 +19,7 @@ pub const MAX_POINTS: usize = 4000;
 /// Smallest `|h|` shown on the log panel (an `h` of exactly 0 is drawn there).
 const LOG_FLOOR: f64 = 1e-12;
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 static DEJAVU: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
@@ -247,7 +247,7 @@ fn tick_label(y: f64) -> String {
     }
 }
 
-fn color(i: usize) -> RGBColor {
+pub(crate) fn color(i: usize) -> RGBColor {
     const COLORS: [RGBColor; 10] = [
         RGBColor(31, 119, 180),
         RGBColor(255, 127, 14),
@@ -313,7 +313,7 @@ fn thin(n: usize, point: impl Fn(usize) -> (f64, f64)) -> Vec<(f64, f64)> {
     out
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // The embedded font is a valid TrueType file; a failure would only mean text is skipped.
         let _ = plotters::style::register_font(FONT, FontStyle::Normal, DEJAVU);

@@ -437,6 +437,15 @@ pub fn load_run_dir(dir: &Path) -> Result<RunDir, ReplayError> {
         }
         Err(e) => return Err(unreadable(&scenario_path, e.to_string())),
     };
+    // A `cbf run --seed` run: the variant that ran, not the file's scenario.
+    let seed = summary
+        .as_ref()
+        .and_then(|s| s.get("sweep_seed"))
+        .and_then(Value::as_u64);
+    let scenario = match seed {
+        Some(seed) => crate::sweep::draw(&scenario, seed)?.0,
+        None => scenario,
+    };
     let title = match (field("switch"), field("insertion"), field("backend")) {
         (Some(s), Some(i), Some(b)) => format!(
             "{}: switch = {s}, insertion = {i}, backend = {b}",

@@ -132,8 +132,14 @@ pub struct Simulation<'s> {
     scenario: &'s Scenario,
     built: Built,
     timing: bool,
+    /// Record every step in the trace (`false`: [`Simulation::untraced`]).
+    record: bool,
     trace: Trace,
     h: Vec<f64>,
+    /// The command of the last step (the stage-1 command with RK4).
+    u: Vec<f64>,
+    last_step_us: f64,
+    last_fallback: bool,
     delta: Vec<f64>,
     q: Vec<f64>,
     stage: Stages,
@@ -161,6 +167,24 @@ impl<'s> Simulation<'s> {
     /// # Errors
     /// [`RunError::Scenario`] when the scenario cannot be built.
     pub fn new(scenario: &'s Scenario, options: &RunOptions) -> Result<Self, RunError> {
+        Self::with_recording(scenario, options, true)
+    }
+
+    /// Like [`Simulation::new`] but keeps no trace (nothing is reserved for the steps): a caller
+    /// reads each step through [`Simulation::last_step`] (the sweeps, which run thousands of
+    /// runs). [`Simulation::finish`] then summarises an empty trace.
+    ///
+    /// # Errors
+    /// [`RunError::Scenario`] when the scenario cannot be built.
+    pub fn untraced(scenario: &'s Scenario, options: &RunOptions) -> Result<Self, RunError> {
+        Self::with_recording(scenario, options, false)
+    }
+
+    fn with_recording(
+        scenario: &'s Scenario,
+        options: &RunOptions,
+        record: bool,
+    ) -> Result<Self, RunError> {
         let built = build(scenario, options)?;
         let n = scenario.q0.len();
         let names: Vec<String> = scenario.tasks.iter().map(|t| t.name.clone()).collect();
@@ -169,8 +193,12 @@ impl<'s> Simulation<'s> {
             scenario,
             built,
             timing: options.timing,
-            trace: Trace::new(n, names, scenario.steps),
+            record,
+            trace: Trace::new(n, names, if record { scenario.steps } else { 0 }),
             h: vec![0.0; m],
+            u: vec![0.0; n],
+            last_step_us: 0.0,
+            last_fallback: false,
             delta: vec![0.0; m],
             q: scenario.q0.clone(),
             stage: Stages::new(n),
@@ -189,6 +217,38 @@ impl<'s> Simulation<'s> {
     /// The trace so far.
     pub fn trace(&self) -> &Trace {
         &self.trace
+    }
+
+    /// The step just run (`None` before the first): what its trace row holds, read in place.
+    pub fn last_step(&self) -> Option<LastStep<'_>> {
+        let k = self.k.checked_sub(1)?;
+        Some(LastStep {
+            t: k as f64 * self.scenario.dt,
+            u: &self.u,
+            h: &self.h,
+            step_us: self.last_step_us,
+            fallback: self.last_fallback,
+        })
+    }
+
+    /// Steps so far whose QP was not optimal.
+    pub fn non_optimal_steps(&self) -> usize {
+        self.non_optimal_steps
+    }
+
+    /// The limits the summary's `limits_ok` checks the commands against.
+    pub fn command_limits(&self) -> &crate::limits::CommandLimits {
+        &self.built.limits
+    }
+
+    /// The robot is the built-in Panda (the summary then also checks its data sheet's limits).
+    pub fn is_panda(&self) -> bool {
+        self.built.panda
+    }
+
+    /// The transition method word of the run (`jump`, `linear`, `rotate`).
+    pub fn switch_word(&self) -> &'static str {
+        self.built.switch
     }
 
     /// Runs the next control step: solve, record, integrate. Returns `false` (doing nothing) once
@@ -213,6 +273,8 @@ impl<'s> Simulation<'s> {
         let start = self.timing.then(Instant::now);
         let info = controller.step(&self.q, t).map_err(|e| step_failed(t, e))?;
         let step_us = start.map_or(0.0, |s| s.elapsed().as_secs_f64() * 1e6);
+        self.last_step_us = step_us;
+        self.last_fallback = matches!(info.outcome, StepOutcome::Fallback(_));
         if let StepOutcome::Fallback(reason) = &info.outcome {
             self.non_optimal_steps += 1;
             if self.first_fallback.is_none() {
@@ -243,16 +305,19 @@ impl<'s> Simulation<'s> {
         } else {
             0.0
         };
-        self.trace.record(&StepRecord {
-            t,
-            q: &self.q,
-            u: controller.u(),
-            h: &self.h,
-            delta: &self.delta,
-            iterations: info.iterations,
-            solve_us,
-            step_us,
-        })?;
+        self.u.copy_from_slice(controller.u());
+        if self.record {
+            self.trace.record(&StepRecord {
+                t,
+                q: &self.q,
+                u: &self.u,
+                h: &self.h,
+                delta: &self.delta,
+                iterations: info.iterations,
+                solve_us,
+                step_us,
+            })?;
+        }
         if observer.wants_qps() {
             let qp = controller.last_qp();
             observer
@@ -337,6 +402,21 @@ impl<'s> Simulation<'s> {
             soft,
         }
     }
+}
+
+/// One control step as [`Simulation::last_step`] shows it.
+#[derive(Debug, Clone, Copy)]
+pub struct LastStep<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// The command, rad/s.
+    pub u: &'a [f64],
+    /// `h` of every task, in scenario order (the trace's `h` columns).
+    pub h: &'a [f64],
+    /// Wall time of the step, microseconds (0 without timing).
+    pub step_us: f64,
+    /// The QP was not optimal (the controller commanded its fallback).
+    pub fallback: bool,
 }
 
 /// Runge-Kutta stage buffers (allocated once).

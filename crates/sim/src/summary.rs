@@ -141,6 +141,9 @@ pub struct Summary {
     pub chatter: ChatterSummary,
     /// The strongest conflict between soft tasks (`null`: none).
     pub worst_conflict: Option<ConflictSummary>,
+    /// The run seed of `cbf run --seed`: the scenario of `scenario.toml` with that seed's draws
+    /// applied (`crate::sweep::draw`); `null`: the scenario as read.
+    pub sweep_seed: Option<u64>,
 }
 
 /// The conflict damping's parameters.
@@ -286,23 +289,35 @@ impl Summary {
             }),
             chatter,
             worst_conflict: facts.worst_conflict.clone(),
+            sweep_seed: scenario.draw_seed,
         }
     }
 }
 
 /// The chattering of the trace's commands.
 fn chatter(trace: &Trace) -> ChatterSummary {
-    let threshold = cbf_core::ChatterDetector::DEFAULT_THRESHOLD;
-    let mut detector = cbf_core::ChatterDetector::new(trace.n_joints(), threshold)
-        .expect("the default threshold is valid");
+    let mut detector = chatter_detector(trace.n_joints());
     for k in 0..trace.len() {
         // The trace holds finite commands only (the controller never returns NaN).
         let _ = detector.push(trace.t(k), trace.u(k));
     }
+    chatter_of(&detector)
+}
+
+/// The detector behind [`Summary::chatter`] for `n` joints (threshold
+/// [`cbf_core::ChatterDetector::DEFAULT_THRESHOLD`]), to be fed every command of a run.
+pub fn chatter_detector(n: usize) -> cbf_core::ChatterDetector {
+    cbf_core::ChatterDetector::new(n, cbf_core::ChatterDetector::DEFAULT_THRESHOLD)
+        .expect("the default threshold is valid")
+}
+
+/// What `detector` (from [`chatter_detector`], fed a run's commands) says, by the summary's rule:
+/// a joint chatters with at least [`CHATTER_MIN_REVERSALS`] reversals.
+pub fn chatter_of(detector: &cbf_core::ChatterDetector) -> ChatterSummary {
     let joints: Vec<usize> = detector.chattering_inputs(CHATTER_MIN_REVERSALS).collect();
     ChatterSummary {
         chattering: !joints.is_empty(),
-        threshold,
+        threshold: cbf_core::ChatterDetector::DEFAULT_THRESHOLD,
         min_reversals: CHATTER_MIN_REVERSALS,
         reversals: detector.reversals().to_vec(),
         joints,

@@ -221,4 +221,30 @@ pub enum Problem {
     /// The schedule is invalid (the priority crate's diagnosis).
     #[error("{0}")]
     Schedule(#[source] priority::PriorityError),
+    /// A `[min, max]` range whose bounds are the wrong way round.
+    #[error("the range [{min}, {max}] has min > max")]
+    BadRange {
+        /// Lower bound given.
+        min: f64,
+        /// Upper bound given.
+        max: f64,
+    },
+    /// A number that must be finite and `>= 0` is not.
+    #[error("must be a finite number >= 0, got {value}")]
+    Negative {
+        /// The value given.
+        value: f64,
+    },
+    /// A list that must not be empty or repeat an entry.
+    #[error("{0}")]
+    BadList(String),
+    /// A sweep draw that makes the scenario invalid (the drawn scenario's own error, with the
+    /// run seed that drew it).
+    #[error("the draw of run seed {seed} is invalid: {reason}")]
+    BadDraw {
+        /// The run seed.
+        seed: u64,
+        /// What is wrong with the drawn scenario.
+        reason: String,
+    },
 }

@@ -65,6 +65,11 @@ pub struct Scenario {
     pub tasks: Vec<TaskDef>,
     /// The schedule, in time order.
     pub events: Vec<Event>,
+    /// The checked `[sweep]` table: what `cbf sweep` and `cbf run --seed` draw
+    /// ([`crate::sweep`]).
+    pub sweep: crate::sweep::SweepSpec,
+    /// The run seed whose draws [`crate::sweep::draw`] applied (`None`: the scenario as read).
+    pub draw_seed: Option<u64>,
 }
 
 /// Where the kinematic chain comes from.

@@ -43,6 +43,42 @@ pub struct ScenarioFile {
     /// The schedule: insertions, removals and swaps of soft tasks, in time order.
     #[serde(default)]
     pub events: Vec<EventSpec>,
+    /// `[sweep]`: what `cbf sweep` draws (crate::sweep); absent: the defaults.
+    pub sweep: Option<SweepFile>,
+}
+
+/// The `[sweep]` table: ranges of the randomized variants of `cbf sweep` (and `cbf run --seed`).
+/// Every key is optional; see crate::sweep for the defaults.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Half-width of the uniform start pose around `q0`, per joint, rad (m), `>= 0`.
+    pub q0_spread: Option<f64>,
+    /// Distance a drawn start pose keeps from the joint limits, rad (m), `>= 0`.
+    pub q0_margin: Option<f64>,
+    /// Half-width of the uniform offset of every component of a target: one number for every
+    /// position, visual and posture task (in each task's units), or a table by task name.
+    pub target_spread: Option<SpreadSpec>,
+    /// Half-width of the uniform shift of every event's time, s, `>= 0`.
+    pub event_jitter: Option<f64>,
+    /// `[min, max]` of every event's transition length, s.
+    pub tau: Option<[f64; 2]>,
+    /// `[min, max]` of the priority ratio, each `> 1`.
+    pub kappa: Option<[f64; 2]>,
+    /// `[min, max]` of the slack weight, each `> 0`.
+    pub l: Option<[f64; 2]>,
+    /// The transition methods every variant runs with.
+    pub switch: Option<Vec<SwitchSpec>>,
+}
+
+/// A spread for every target task, or per task name.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum SpreadSpec {
+    /// The same half-width for every target task.
+    All(f64),
+    /// Half-width by task name (tasks not named are not perturbed).
+    PerTask(std::collections::BTreeMap<String, f64>),
 }
 
 /// `conflict_damping = "off"` or `conflict_damping = { floor = .., onset = .., rate = .. }`.

@@ -67,6 +67,8 @@ pub(super) fn parse(
     }
     let events = events(&file.events, &tasks, duration)
         .map_err(|(i, f, p)| err(format!("events[{i}].{f}"), p))?;
+    let sweep = crate::sweep::SweepSpec::check(file.sweep.as_ref(), &tasks)
+        .map_err(|(f, p)| err(format!("sweep.{f}"), p))?;
 
     Ok(Scenario {
         name: file.name.unwrap_or_else(|| default_name.to_owned()),
@@ -88,6 +90,8 @@ pub(super) fn parse(
         limits,
         tasks,
         events,
+        sweep,
+        draw_seed: None,
     })
 }
 

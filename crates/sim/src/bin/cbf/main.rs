@@ -12,6 +12,7 @@ mod kin;
 mod qp;
 mod replay;
 mod run;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -30,6 +31,9 @@ enum Command {
     /// Run a closed-loop scenario and write trace.csv, summary.json, scenario.toml, fig3.png,
     /// fig3.svg and replay.html.
     Run(run::RunArgs),
+    /// Run N randomized variants of a scenario across all cores and write sweep.csv, sweep.json
+    /// and sweep.png (or join the shards of one with --merge).
+    Sweep(sweep::SweepArgs),
     /// Rebuild replay.html (the run in 3-D in a browser) from a run's output directory.
     Replay(replay::ReplayArgs),
     /// Work with single QPs.
@@ -47,6 +51,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::run(&args),
+        Command::Sweep(args) => sweep::sweep(&args),
         Command::Replay(args) => replay::replay(&args),
         Command::Qp {
             command: qp::QpCommand::Solve(args),

@@ -62,16 +62,32 @@ pub struct RunArgs {
     /// between runs of the same scenario.
     #[arg(long)]
     no_timing: bool,
+    /// Apply the draws of run seed SEED (a `seed` of `cbf sweep`'s sweep.csv) to the scenario,
+    /// as its [sweep] table says: the run is that row's variant (with the row's --switch, its
+    /// figures are those of the row). summary.json records it as `sweep_seed`.
+    #[arg(long, value_name = "SEED")]
+    seed: Option<u64>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum Switch {
+pub enum Switch {
     /// K jumps at the event (discontinuous commands).
     Jump,
     /// Naive entrywise blend of K (passes through an ill-formed K).
     Linear,
     /// Pairwise rows turned through their non-binding directions (well-formed at every t).
     Rotate,
+}
+
+impl Switch {
+    /// The scenario's value of this flag.
+    pub fn spec(self) -> SwitchSpec {
+        match self {
+            Switch::Jump => SwitchSpec::Jump,
+            Switch::Linear => SwitchSpec::Linear,
+            Switch::Rotate => SwitchSpec::Rotate,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -95,13 +111,13 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let scenario = load(args)?;
+    let scenario = match args.seed {
+        None => scenario,
+        Some(seed) => sim::sweep::draw(&scenario, seed).map_err(Failure::input)?.0,
+    };
     let options = RunOptions {
         backend: args.backend.clone(),
-        switch: args.switch.map(|s| match s {
-            Switch::Jump => SwitchSpec::Jump,
-            Switch::Linear => SwitchSpec::Linear,
-            Switch::Rotate => SwitchSpec::Rotate,
-        }),
+        switch: args.switch.map(Switch::spec),
         insertion: args.insertion.map(|i| match i {
             Insertion::Paper => InsertionSpec::Paper,
             Insertion::Inert => InsertionSpec::Inert,
@@ -271,10 +287,15 @@ fn stage_dump(
 }
 
 fn load(args: &RunArgs) -> Result<Scenario, Failure> {
-    match (&args.scenario, &args.scenario_name) {
+    load_scenario(args.scenario.as_deref(), args.scenario_name.as_deref())
+}
+
+/// The scenario of a file, or of an embedded name (default `paper-fig3`).
+pub fn load_scenario(path: Option<&Path>, name: Option<&str>) -> Result<Scenario, Failure> {
+    match (path, name) {
         (Some(path), _) => Scenario::from_file(path).map_err(Failure::input),
         (None, name) => {
-            let name = name.as_deref().unwrap_or(DEFAULT_SCENARIO);
+            let name = name.unwrap_or(DEFAULT_SCENARIO);
             let names: Vec<&str> = EMBEDDED.iter().map(|s| s.name).collect();
             let e = embedded(name).ok_or_else(|| {
                 Failure::input(format!(
