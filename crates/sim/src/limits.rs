@@ -167,11 +167,10 @@ impl<'l> CommandChecker<'l> {
             list.and_then(|l| l.get(j).copied())
                 .unwrap_or(f64::INFINITY)
         };
-        for j in 0..self.prev.len() {
+        for (j, &v) in now.iter().enumerate().take(self.prev.len()) {
             let (prev, prev2) = (self.prev[j], self.prev2[j]);
-            let v = now[j];
-            let a = (now[j] - prev) / dt;
-            let jerk = (now[j] - 2.0 * prev + prev2) / (dt * dt);
+            let a = (v - prev) / dt;
+            let jerk = (v - 2.0 * prev + prev2) / (dt * dt);
             check.max_abs_qdot[j] = check.max_abs_qdot[j].max(v.abs());
             check.max_abs_qddot[j] = check.max_abs_qddot[j].max(a.abs());
             check.max_abs_qdddot[j] = check.max_abs_qdddot[j].max(jerk.abs());

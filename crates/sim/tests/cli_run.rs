@@ -999,3 +999,312 @@ fn chattering_and_its_conflict_are_reported() {
     }
     fs::remove_dir_all(&dir).expect("cleanup");
 }
+
+/// The `conflict` scenario shortened to 1 s (the swap at 0.5 s) with a `[sweep]` table, for fast
+/// sweeps.
+fn sweep_scenario(dir: &Path, sweep: &str) -> PathBuf {
+    let path = dir.join("sweep.toml");
+    let text = CONFLICT
+        .replacen("duration = 10.0", "duration = 1.0", 1)
+        .replacen("t = 5.0", "t = 0.5", 1);
+    fs::write(&path, format!("{text}\n[sweep]\n{sweep}\n")).expect("write scenario");
+    path
+}
+
+const SWEEP_TABLE: &str = "q0_spread = 0.2\nevent_jitter = 0.2\ntau = [0.1, 0.4]\nkappa = [10.0, 50.0]\nl = [100.0, 2000.0]";
+
+fn sweep(args: &[&str]) -> Output {
+    let mut all = vec!["sweep"];
+    all.extend_from_slice(args);
+    cbf(&all)
+}
+
+fn assert_ok(result: &Output) {
+    assert!(
+        result.status.success(),
+        "cbf failed: {}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert!(
+        result.stderr.is_empty(),
+        "no progress bar off a terminal: {}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+}
+
+/// sweep.csv without the wall-clock columns.
+fn untimed_csv(dir: &Path) -> Vec<Vec<String>> {
+    let text = fs::read_to_string(dir.join("sweep.csv")).expect("sweep.csv");
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    let keep: Vec<bool> = rows[0]
+        .iter()
+        .map(|h| !["step_p50_us", "step_p99_us", "wall_s"].contains(&h.as_str()))
+        .collect();
+    rows.into_iter()
+        .map(|r| {
+            r.into_iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(c, _)| c)
+                .collect()
+        })
+        .collect()
+}
+
+fn cell<'a>(rows: &'a [Vec<String>], row: usize, name: &str) -> &'a str {
+    let col = rows[0]
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    &rows[row][col]
+}
+
+/// Same seed, same sweep.csv (but for timing), with 1 thread or 2; a row's seed re-run by
+/// `cbf run --seed R --switch M` gives the row's figures, bit for bit.
+#[test]
+fn sweeps_are_reproducible_and_a_row_reruns_from_its_seed() {
+    let dir = scratch("sweep-repro");
+    let scenario = sweep_scenario(&dir, SWEEP_TABLE);
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    for (out, threads) in [(&a, "1"), (&b, "2")] {
+        let result = sweep(&[
+            path_str(&scenario),
+            "--runs",
+            "8",
+            "--seed",
+            "3",
+            "--threads",
+            threads,
+            "--out",
+            path_str(out),
+        ]);
+        assert_ok(&result);
+        assert_eq!(listing(out), ["sweep.csv", "sweep.json", "sweep.png"]);
+    }
+    let rows = untimed_csv(&a);
+    assert_eq!(rows, untimed_csv(&b), "thread count changes nothing");
+    assert_eq!(rows.len(), 1 + 8 * 2, "8 runs x rotate, jump");
+    assert_eq!(cell(&rows, 1, "switch"), "rotate");
+    assert_eq!(cell(&rows, 2, "switch"), "jump");
+    assert_eq!(cell(&rows, 1, "seed"), cell(&rows, 2, "seed"), "same draws");
+    assert_ne!(cell(&rows, 1, "kappa"), cell(&rows, 3, "kappa"));
+    let json: Value =
+        serde_json::from_str(&fs::read_to_string(a.join("sweep.json")).expect("json"))
+            .expect("sweep.json parses");
+    assert_eq!(json["runs"], 8);
+    assert_eq!(json["methods"][0]["switch"], "rotate");
+    assert_eq!(json["methods"][1]["runs"], 8);
+    assert!(json["methods"][1]["peak_qddot"]["p90"].is_number());
+
+    // Run 5 with jump: row 1 + 2 * 5 + 1.
+    let row = 12;
+    assert_eq!(cell(&rows, row, "run"), "5");
+    let seed = cell(&rows, row, "seed");
+    let out = dir.join("one");
+    run_conflict_file(&scenario, &out, &["--seed", seed, "--switch", "jump"]);
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("summary parses");
+    assert_eq!(summary["sweep_seed"].to_string(), seed);
+    let num = |name: &str| cell(&rows, row, name).parse::<f64>().expect("a number");
+    let max = |key: &str| {
+        summary[key]
+            .as_array()
+            .expect("array")
+            .iter()
+            .map(|v| v.as_f64().expect("number"))
+            .fold(0.0, f64::max)
+    };
+    let task = |name: &str, key: &str| summary["tasks"][name][key].as_f64().expect("number");
+    assert_eq!(
+        num("h_min.limits").to_bits(),
+        task("limits", "h_min").to_bits()
+    );
+    assert_eq!(
+        num("h_final.left").to_bits(),
+        task("left", "h_final").to_bits()
+    );
+    assert_eq!(
+        num("h_final.right").to_bits(),
+        task("right", "h_final").to_bits()
+    );
+    assert_eq!(num("peak_qddot").to_bits(), max("max_abs_qddot").to_bits());
+    assert_eq!(num("peak_qdot").to_bits(), max("max_abs_qdot").to_bits());
+    assert_eq!(
+        cell(&rows, row, "non_optimal_steps"),
+        summary["non_optimal_steps"].to_string()
+    );
+    assert_eq!(
+        cell(&rows, row, "limits_ok"),
+        summary["limits_ok"].to_string()
+    );
+    assert_eq!(
+        cell(&rows, row, "franka_limits_ok"),
+        summary["franka_limits_ok"].to_string()
+    );
+    assert_eq!(
+        cell(&rows, row, "chattering"),
+        summary["chatter"]["chattering"].to_string()
+    );
+    // The drawn start pose is the trace's first row.
+    let trace = fs::read_to_string(out.join("trace.csv")).expect("trace");
+    let first: Vec<&str> = trace.lines().nth(1).expect("row 0").split(',').collect();
+    for j in 0..7 {
+        assert_eq!(
+            first[1 + j].parse::<f64>().expect("q"),
+            num(&format!("q0.{j}")),
+            "q0.{j}"
+        );
+    }
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+fn run_conflict_file(scenario: &Path, out: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "run",
+        path_str(scenario),
+        "--out",
+        path_str(out),
+        "--no-plot",
+        "--no-replay",
+    ];
+    args.extend_from_slice(extra);
+    let result = cbf(&args);
+    assert!(
+        result.status.success(),
+        "cbf run failed: {}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+}
+
+/// Exit status 2, one line on stderr naming `needle`, and `out` not created.
+fn assert_refused(result: &Output, needle: &str, out: &Path) {
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{needle}: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+    assert!(stderr.contains(needle), "'{needle}' in: {stderr}");
+    assert!(!out.exists(), "{needle}: nothing written");
+}
+
+/// Three shards merged are the unsharded sweep (but for timing); merges of shards that do not
+/// make one sweep are refused.
+#[test]
+fn shards_merge_into_the_unsharded_sweep() {
+    let dir = scratch("sweep-shards");
+    let scenario = sweep_scenario(&dir, SWEEP_TABLE);
+    let s = path_str(&scenario);
+    let whole = dir.join("whole");
+    assert_ok(&sweep(&[
+        s,
+        "--runs",
+        "8",
+        "--seed",
+        "9",
+        "--out",
+        path_str(&whole),
+    ]));
+    let shard = |i: usize, seed: &str| {
+        let out = dir.join(format!("s{i}-{seed}"));
+        let spec = format!("{i}/3");
+        assert_ok(&sweep(&[
+            s,
+            "--runs",
+            "8",
+            "--seed",
+            seed,
+            "--shard",
+            &spec,
+            "--no-plot",
+            "--out",
+            path_str(&out),
+        ]));
+        out
+    };
+    let parts: Vec<PathBuf> = (1..=3).map(|i| shard(i, "9")).collect();
+    // Runs 0..2, 2..5, 5..8.
+    assert_eq!(untimed_csv(&parts[0]).len(), 1 + 2 * 2);
+    assert_eq!(untimed_csv(&parts[1]).len(), 1 + 3 * 2);
+    let merged = dir.join("merged");
+    let mut args = vec!["--merge"];
+    // Out of order on purpose.
+    args.extend([&parts[2], &parts[0], &parts[1]].map(|p| path_str(p)));
+    args.extend(["--out", path_str(&merged)]);
+    assert_ok(&sweep(&args));
+    assert_eq!(untimed_csv(&merged), untimed_csv(&whole));
+    let json: Value =
+        serde_json::from_str(&fs::read_to_string(merged.join("sweep.json")).expect("json"))
+            .expect("json parses");
+    assert_eq!(json["shard"], Value::Null);
+    assert_eq!(json["rows"], 16);
+    assert!(merged.join("sweep.png").is_file());
+
+    let other_seed = shard(3, "10");
+    let out = dir.join("refused");
+    let cases: [(Vec<&Path>, &str); 3] = [
+        (
+            vec![&parts[0], &parts[0], &parts[1], &parts[2]],
+            "more than one shard",
+        ),
+        (vec![&parts[0], &parts[2]], "run 2 (rotate) is missing"),
+        (vec![&parts[0], &parts[1], &other_seed], "seed 10 differs"),
+    ];
+    for (dirs, needle) in cases {
+        let mut args = vec!["--merge"];
+        args.extend(dirs.iter().map(|p| path_str(p)));
+        args.extend(["--out", path_str(&out)]);
+        assert_refused(&sweep(&args), needle, &out);
+    }
+    fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+/// Bad [sweep] keys and ranges, shards and run counts: exit 2, one line naming the key, nothing
+/// written.
+#[test]
+fn bad_sweep_input_is_refused() {
+    let dir = scratch("sweep-bad");
+    let out = dir.join("out");
+    let o = path_str(&out);
+    let good = sweep_scenario(&dir, "");
+    let g = path_str(&good);
+    for (args, needle) in [
+        (vec![g, "--runs", "0"], "--runs"),
+        (vec![g, "--runs", "4", "--shard", "0/0"], "--shard '0/0'"),
+        (vec![g, "--runs", "4", "--shard", "3/2"], "--shard '3/2'"),
+        (vec![g, "--runs", "4", "--shard", "x"], "--shard 'x'"),
+        (vec![g, "--runs", "4", "--threads", "0"], "--threads"),
+        (vec![g, "--runs", "4", "--switch", "jump,jump"], "--switch"),
+    ] {
+        let mut all = args.clone();
+        all.extend(["--out", o]);
+        assert_refused(&sweep(&all), needle, &out);
+    }
+    for (table, needle) in [
+        ("q0_sprad = 0.1", "sweep.q0_sprad"),
+        ("tau = [2.0, 1.0]", "sweep.tau"),
+        ("q0_spread = -0.1", "sweep.q0_spread"),
+        ("kappa = [0.5, 2.0]", "sweep.kappa"),
+        ("l = [0.0, 2.0]", "sweep.l"),
+        ("event_jitter = -1.0", "sweep.event_jitter"),
+        ("switch = []", "sweep.switch"),
+        (
+            "target_spread = { nosuch = 0.1 }",
+            "sweep.target_spread.nosuch",
+        ),
+        (
+            "target_spread = { limits = 0.1 }",
+            "sweep.target_spread.limits",
+        ),
+    ] {
+        let bad = sweep_scenario(&dir, table);
+        assert_refused(
+            &sweep(&[path_str(&bad), "--runs", "2", "--out", o]),
+            needle,
+            &out,
+        );
+        assert_refused(&cbf(&["run", path_str(&bad), "--out", o]), needle, &out);
+    }
+    fs::remove_dir_all(&dir).expect("cleanup");
+}

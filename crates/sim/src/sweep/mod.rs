@@ -557,7 +557,7 @@ pub struct SweepRunError {
     pub switch: &'static str,
     /// What failed.
     #[source]
-    pub source: RunError,
+    pub source: Box<RunError>,
 }
 
 /// Runs the plan's rows on the current rayon pool (in parallel; the rows come back in order: run
@@ -582,7 +582,7 @@ pub fn run_sweep(
                 run,
                 seed,
                 switch: word,
-                source,
+                source: Box::new(source),
             };
             let (variant, drawn) = draw(scenario, seed).map_err(|e| fail(e.into()))?;
             let options = RunOptions {

@@ -134,7 +134,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let wall = Instant::now();
     let rows = pool.install(|| run_sweep(&scenario, &plan, &|| bar.inc(1)));
     bar.finish_and_clear();
-    let rows = rows.map_err(|e| match e.source {
+    let rows = rows.map_err(|e| match *e.source {
         RunError::Scenario(_) => Failure::input(&e),
         _ => Failure::runtime(&e),
     })?;
@@ -209,9 +209,12 @@ fn report(
         .and_then(|t| serde_json::from_str(&t).ok())
         .unwrap_or_default();
     let timing = wall.map_or_else(String::new, |w| format!(" in {w:.2} s"));
+    let methods = meta.switch.len().max(1) as u64;
     println!(
-        "{}: {rows} runs{timing} (seed {}); wrote {}",
+        "{}: {} runs x {} (= {rows} closed loops){timing}, seed {}; wrote {}",
         meta.scenario,
+        rows / methods,
+        meta.switch.join(", "),
         meta.seed,
         out.display()
     );
