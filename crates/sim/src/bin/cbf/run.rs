@@ -63,7 +63,7 @@ pub struct RunArgs {
     #[arg(long)]
     no_timing: bool,
     /// Apply the draws of run seed SEED (a `seed` of `cbf sweep`'s sweep.csv) to the scenario,
-    /// as its [sweep] table says: the run is that row's variant (with the row's --switch, its
+    /// as its `[sweep]` table says: the run is that row's variant (with the row's --switch, its
     /// figures are those of the row). summary.json records it as `sweep_seed`.
     #[arg(long, value_name = "SEED")]
     seed: Option<u64>,

@@ -43,7 +43,7 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
-    /// Transition methods to compare (repeat or comma-separate); overrides [sweep].switch.
+    /// Transition methods to compare (repeat or comma-separate); overrides `[sweep].switch`.
     #[arg(long, value_enum, value_delimiter = ',', num_args = 1..)]
     switch: Vec<Switch>,
     /// QP backend (only the compiled-in ones are listed); overrides the scenario's.
