@@ -123,6 +123,16 @@ impl Hierarchy {
     }
 }
 
+/// The levels of the soft tasks (task indices, highest first) once every event of `scenario`
+/// has taken effect.
+pub fn final_levels(scenario: &Scenario) -> Vec<Vec<usize>> {
+    let mut levels = Vec::new();
+    for e in &scenario.events {
+        apply(&mut levels, &e.action);
+    }
+    levels
+}
+
 /// One event on a stack of levels (task indices, highest first), at once.
 fn apply(levels: &mut Vec<Vec<usize>>, action: &EventAction) {
     match *action {

@@ -1348,3 +1348,30 @@ fn bad_sweep_input_is_refused() {
     }
     fs::remove_dir_all(&dir).expect("cleanup");
 }
+
+/// `cbf compare` on a few variants: one row per scenario and method, the hierarchy and `jump`
+/// break the Panda's limits at their switches while `rotate` keeps them; bad input is exit 2.
+#[test]
+fn compare_tabulates_the_three_methods() {
+    let dir = scratch("compare");
+    let out = dir.join("out");
+    let result = cbf(&["compare", "--runs", "2", "--out", path_str(&out)]);
+    assert!(result.status.success(), "{result:?}");
+    let table = fs::read_to_string(out.join("comparison.md")).expect("comparison.md");
+    let rows: Vec<&str> = table
+        .lines()
+        .filter(|l| l.starts_with("| conflict") || l.starts_with("| paper-fig3"))
+        .collect();
+    assert_eq!(rows.len(), 6, "{table}");
+    for row in &rows {
+        let cells: Vec<&str> = row.split(" | ").collect();
+        let kept = cells[5] == "kept";
+        assert_eq!(kept, row.contains("slack, rotate"), "{row}");
+        assert_eq!(cells[9].starts_with('2'), kept, "{row}");
+        assert_eq!(cells[10], "0 runs, 0 runs", "{row}");
+    }
+    assert_eq!(listing(&out), ["comparison.md"]);
+    let bad = cbf(&["compare", "--runs", "0", "--out", path_str(&out)]);
+    assert_eq!(bad.status.code(), Some(2));
+    fs::remove_dir_all(&dir).expect("cleanup");
+}

@@ -16,7 +16,8 @@ pub use embedded::{default_scenario, embedded, EmbeddedScenario, DEFAULT_SCENARI
 pub use error::{Problem, ScenarioError};
 pub use locate::{locate, Location};
 pub use schema::{
-    ControllerSpec, EventKind, InsertionSpec, IntegratorSpec, ProfileSpec, SwitchSpec, TaskKind,
+    ControllerSpec, EventKind, InsertionSpec, IntegratorSpec, ProfileSpec, SweepMethod, SwitchSpec,
+    TaskKind,
 };
 pub use target::Target;
 

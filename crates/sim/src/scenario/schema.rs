@@ -71,8 +71,9 @@ pub struct SweepFile {
     pub kappa: Option<[f64; 2]>,
     /// `[min, max]` of the slack weight, each `> 0`.
     pub l: Option<[f64; 2]>,
-    /// The transition methods every variant runs with.
-    pub switch: Option<Vec<SwitchSpec>>,
+    /// The methods every variant runs with: `rotate`, `jump`, `linear` (the slack controller
+    /// with that transition) or `hqp` (the strict hierarchy of QPs).
+    pub switch: Option<Vec<SweepMethod>>,
 }
 
 /// A spread for every target task, or per task name.
@@ -124,6 +125,54 @@ pub enum IntegratorSpec {
     Euler,
     /// Classic fourth-order Runge-Kutta on `q' = u(q, t)`, re-solving the QP at the stages.
     Rk4,
+}
+
+/// One method a sweep compares: a transition method of the slack controller, or the strict
+/// hierarchy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepMethod {
+    /// Slack controller, `K` rotated through its non-binding directions.
+    Rotate,
+    /// Slack controller, `K` jumping at the event.
+    Jump,
+    /// Slack controller, entrywise blend of `K`.
+    Linear,
+    /// The strict hierarchy of QPs (`controller = "hqp"`).
+    Hqp,
+}
+
+impl SweepMethod {
+    /// Its word in `sweep.csv` and `sweep.json`.
+    pub fn word(self) -> &'static str {
+        match self {
+            SweepMethod::Rotate => "rotate",
+            SweepMethod::Jump => "jump",
+            SweepMethod::Linear => "linear",
+            SweepMethod::Hqp => "hqp",
+        }
+    }
+
+    /// The controller and transition method it runs (`None`: the scenario's, for `hqp`,
+    /// whose hierarchy switches at the events whatever the method).
+    pub fn controller_and_switch(self) -> (ControllerSpec, Option<SwitchSpec>) {
+        match self {
+            SweepMethod::Rotate => (ControllerSpec::Slack, Some(SwitchSpec::Rotate)),
+            SweepMethod::Jump => (ControllerSpec::Slack, Some(SwitchSpec::Jump)),
+            SweepMethod::Linear => (ControllerSpec::Slack, Some(SwitchSpec::Linear)),
+            SweepMethod::Hqp => (ControllerSpec::Hqp, None),
+        }
+    }
+
+    /// `base` with this method's controller and transition method.
+    pub fn options(self, base: &crate::simulate::RunOptions) -> crate::simulate::RunOptions {
+        let (controller, switch) = self.controller_and_switch();
+        crate::simulate::RunOptions {
+            controller: Some(controller),
+            switch: switch.or(base.switch),
+            ..base.clone()
+        }
+    }
 }
 
 /// The controller that executes the tasks.

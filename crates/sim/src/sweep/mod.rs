@@ -37,7 +37,7 @@ pub use report::{
 
 use crate::limits::{CommandChecker, Peak};
 use crate::scenario::schema::{SpreadSpec, SweepFile};
-use crate::scenario::{Problem, Scenario, ScenarioError, SwitchSpec, Target, TaskDef, TaskParams};
+use crate::scenario::{Problem, Scenario, ScenarioError, SweepMethod, Target, TaskDef, TaskParams};
 use crate::simulate::{NoObserver, RunError, RunOptions, Simulation};
 use crate::summary::{chatter_detector, chatter_of, percentiles};
 use std::time::Instant;
@@ -70,8 +70,8 @@ pub struct SweepSpec {
     pub kappa: Option<[f64; 2]>,
     /// Range of `l` (`None`: as in the file).
     pub l: Option<[f64; 2]>,
-    /// Transition methods compared.
-    pub switch: Vec<SwitchSpec>,
+    /// Methods compared.
+    pub switch: Vec<SweepMethod>,
 }
 
 type FieldResult<T> = Result<T, (String, Problem)>;
@@ -172,7 +172,7 @@ impl SweepSpec {
             (!(v.is_finite() && v > 0.0)).then_some(Problem::NotPositive { value: v })
         })?;
         let switch = match &file.switch {
-            None => vec![SwitchSpec::Rotate, SwitchSpec::Jump],
+            None => vec![SweepMethod::Rotate, SweepMethod::Jump],
             Some(list) => {
                 check_switch_list(list).map_err(|p| ("switch".to_owned(), p))?;
                 list.clone()
@@ -195,18 +195,15 @@ impl SweepSpec {
 ///
 /// # Errors
 /// [`Problem::BadList`] saying which.
-pub fn check_switch_list(list: &[SwitchSpec]) -> Result<(), Problem> {
+pub fn check_switch_list(list: &[SweepMethod]) -> Result<(), Problem> {
     if list.is_empty() {
         return Err(Problem::BadList(
-            "list at least one transition method (rotate, jump, linear)".into(),
+            "list at least one method (rotate, jump, linear, hqp)".into(),
         ));
     }
     for (i, s) in list.iter().enumerate() {
         if list[..i].contains(s) {
-            return Err(Problem::BadList(format!(
-                "'{}' is listed twice",
-                crate::build::switch_word(*s)
-            )));
+            return Err(Problem::BadList(format!("'{}' is listed twice", s.word())));
         }
     }
     Ok(())
@@ -540,7 +537,7 @@ pub struct SweepPlan {
     /// This part: run indices `[start, end)`.
     pub range: (u64, u64),
     /// The methods (each run once per method).
-    pub switch: Vec<SwitchSpec>,
+    pub switch: Vec<SweepMethod>,
     /// Backend and insertion overrides (its `switch` is replaced per row).
     pub options: RunOptions,
 }
@@ -571,13 +568,13 @@ pub fn run_sweep(
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<RunRow>, SweepRunError> {
     use rayon::prelude::*;
-    let jobs: Vec<(u64, SwitchSpec)> = (plan.range.0..plan.range.1)
+    let jobs: Vec<(u64, SweepMethod)> = (plan.range.0..plan.range.1)
         .flat_map(|k| plan.switch.iter().map(move |&s| (k, s)))
         .collect();
     jobs.par_iter()
         .map(|&(run, switch)| {
             let seed = run_seed(plan.seed, run);
-            let word = crate::build::switch_word(switch);
+            let word = switch.word();
             let fail = |source| SweepRunError {
                 run,
                 seed,
@@ -585,10 +582,7 @@ pub fn run_sweep(
                 source: Box::new(source),
             };
             let (variant, drawn) = draw(scenario, seed).map_err(|e| fail(e.into()))?;
-            let options = RunOptions {
-                switch: Some(switch),
-                ..plan.options.clone()
-            };
+            let options = switch.options(&plan.options);
             let figures = run_variant(&variant, &options).map_err(fail)?;
             done();
             Ok(RunRow {

@@ -7,6 +7,7 @@
 #![allow(clippy::print_stdout)] // a command-line program prints its results
 
 mod bench;
+mod compare;
 mod fail;
 mod kin;
 mod qp;
@@ -34,6 +35,9 @@ enum Command {
     /// Run N randomized variants of a scenario across all cores and write sweep.csv, sweep.json
     /// and sweep.png (or join the shards of one with --merge).
     Sweep(sweep::SweepArgs),
+    /// The slack controller (rotate, jump) against the strict hierarchy of QPs on the conflict
+    /// and paper-fig3 scenarios and N variants of each: one Markdown table (comparison.md).
+    Compare(compare::CompareArgs),
     /// Rebuild replay.html (the run in 3-D in a browser) from a run's output directory.
     Replay(replay::ReplayArgs),
     /// Work with single QPs.
@@ -52,6 +56,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(&args),
         Command::Sweep(args) => sweep::sweep(&args),
+        Command::Compare(args) => compare::compare(&args),
         Command::Replay(args) => replay::replay(&args),
         Command::Qp {
             command: qp::QpCommand::Solve(args),

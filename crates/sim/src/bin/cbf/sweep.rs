@@ -2,11 +2,11 @@
 //! [--switch M ...]`, and `cbf sweep --merge DIR... --out DIR`.
 
 use crate::fail::Failure;
-use crate::run::{backend_names, load_scenario, Switch};
+use crate::run::{backend_names, load_scenario};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use sim::output::Staging;
-use sim::scenario::{Scenario, SwitchSpec};
+use sim::scenario::{Scenario, SweepMethod};
 use sim::simulate::{RunError, RunOptions};
 use sim::sweep::{
     check_switch_list, merge, run_sweep, shard_range, stage_sweep, text_hash, ShardInfo, SweepMeta,
@@ -43,9 +43,10 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
-    /// Transition methods to compare (repeat or comma-separate); overrides `[sweep].switch`.
+    /// Methods to compare (repeat or comma-separate): a transition method of the slack
+    /// controller, or hqp (the strict hierarchy of QPs); overrides `[sweep].switch`.
     #[arg(long, value_enum, value_delimiter = ',', num_args = 1..)]
-    switch: Vec<Switch>,
+    switch: Vec<Method>,
     /// QP backend (only the compiled-in ones are listed); overrides the scenario's.
     #[arg(long, value_name = "NAME", value_parser = backend_names())]
     backend: Option<String>,
@@ -60,6 +61,30 @@ pub struct SweepArgs {
     /// methods; every run exactly once) into --out.
     #[arg(long, value_name = "DIR", num_args = 1..)]
     merge: Vec<PathBuf>,
+}
+
+/// A method `--switch` names.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum Method {
+    /// The slack controller, K jumping at the event.
+    Jump,
+    /// The slack controller, entrywise blend of K.
+    Linear,
+    /// The slack controller, K rotated through its non-binding directions.
+    Rotate,
+    /// The strict hierarchy of QPs (switched at the event).
+    Hqp,
+}
+
+impl Method {
+    fn spec(self) -> SweepMethod {
+        match self {
+            Method::Jump => SweepMethod::Jump,
+            Method::Linear => SweepMethod::Linear,
+            Method::Rotate => SweepMethod::Rotate,
+            Method::Hqp => SweepMethod::Hqp,
+        }
+    }
 }
 
 /// Parses `i/n` with `1 <= i <= n`.
@@ -91,7 +116,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         return Err(Failure::input("--threads: must be at least 1"));
     }
     let scenario = load_scenario(args.scenario.as_deref(), args.scenario_name.as_deref())?;
-    let switch: Vec<SwitchSpec> = if args.switch.is_empty() {
+    let switch: Vec<SweepMethod> = if args.switch.is_empty() {
         scenario.sweep.switch.clone()
     } else {
         args.switch.iter().map(|s| s.spec()).collect()
@@ -151,10 +176,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
             first_run: range.0,
             end_run: range.1,
         }),
-        switch: switch
-            .iter()
-            .map(|&s| sim::build::switch_word(s).to_owned())
-            .collect(),
+        switch: switch.iter().map(|s| s.word().to_owned()).collect(),
         backend: args.backend.clone(),
         merged_from: Vec::new(),
     };
@@ -171,10 +193,7 @@ fn check_first(scenario: &Scenario, plan: &SweepPlan) -> Result<(), Failure> {
     let seed = sim::sweep::run_seed(plan.seed, plan.range.0);
     let (variant, _) = sim::sweep::draw(scenario, seed).map_err(Failure::input)?;
     for &s in &plan.switch {
-        let options = RunOptions {
-            switch: Some(s),
-            ..plan.options.clone()
-        };
+        let options = s.options(&plan.options);
         sim::simulate::Simulation::untraced(&variant, &options).map_err(|e| match e {
             RunError::Scenario(e) => Failure::input(e),
             other => Failure::runtime(other),
