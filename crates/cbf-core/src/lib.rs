@@ -105,6 +105,16 @@
 //! positive diagonal, so as well-formed as `K` at every instant and Lipschitz in `t`, and
 //! Proposition 6 applies to it as it stands.
 //!
+//! # A strict hierarchy, for comparison
+//!
+//! [`HqpController`] runs the same tasks, rows, slack weight and backend as a strict hierarchy
+//! of QPs (one QP per priority level, the levels above kept at their optimum, safety rows hard
+//! at every level), the method the field uses; its priority changes switch at once
+//! ([`HqpController::set_levels`]). On the paper's scenario and 1,000 variants of it, the
+//! hierarchy's command jumps by 390 to 850 rad/s^2 at the switches where the slack controller
+//! with `rotate` stays within 7 rad/s^2, at 1.2 times the step cost (the `sim` crate's `cbf
+//! compare`, `docs/comparison.md` in the repository).
+//!
 //! # A live loop
 //!
 //! Between steps a loop may set a tracking task's target ([`Controller::set_target`], with the
