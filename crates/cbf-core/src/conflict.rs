@@ -31,7 +31,7 @@
 //! degree `e_j = rho_j (1 - a_ij)` fades a task that is not, or only partly, inserted, and a
 //! task that `K` puts below `i` (`a_ij` in `[0, 1]` read from the rows of `K`, see
 //! `priority_degrees`): tasks on one level, or half-way through a swap, weigh each other fully;
-//! a task fully above weighs nothing in the measure of the task above it. The ridge `w_0 =
+//! a task fully below weighs nothing in the measure of the task above it. The ridge `w_0 =
 //! 1e-3` keeps the projection unique (so continuous in the rows). With `c_i` the largest
 //! measure of task `i`'s rows, its slack weight becomes `l f_i`, `f_i` following
 //!
@@ -47,9 +47,10 @@
 //! `sigma_i = sqrt(f_i) delta_i`, so its cost is `|u|_W^2 + l |sigma|^2` and `P` never changes;
 //! `K` acts on `sigma`, the slacks the cost weighs equally: the same matrix, so the same
 //! well-formedness, and a lower task that relaxes by `delta_j` lets the one above it relax by
-//! `sqrt(f_j) delta_j / kappa` only, which keeps the higher task of a conflict accurate. `f_i`
-//! is continuous in the rows, `rho` and `K` and Lipschitz in time, so the QP's solution stays
-//! continuous; the safety rows stay hard and `K` is untouched, so the QP stays feasible. Two
+//! `sqrt(f_j) delta_j / kappa` only, which keeps the higher task of a conflict accurate. The
+//! target of `f_i` is continuous in `rho`, `K` and the directions of the rows (not where a row
+//! vanishes, as a tracking task's does on its target: its direction is then undefined), and
+//! `f_i` follows it Lipschitz in time, so the QP's solution stays continuous in time; the safety rows stay hard and `K` is untouched, so the QP stays feasible. Two
 //! soft rows take a closed form; more take a fixed number of projected Gauss-Seidel sweeps (a
 //! continuous map of the rows).
 //!
@@ -295,7 +296,9 @@ impl ConflictState {
         }
         for k in 0..n {
             for l in k + 1..n {
-                let c = if self.live[k] && self.live[l] && rows[k].slack != rows[l].slack {
+                // Rows of one task need their angle too: they may both be candidates in the
+                // cone of another task's row.
+                let c = if self.live[k] && self.live[l] {
                     let g = dot(row(rows[k].row), row(rows[l].row));
                     (g / (self.gram[k * n + k] * self.gram[l * n + l]).sqrt()).clamp(-1.0, 1.0)
                 } else {

@@ -758,7 +758,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         {
             let s = 1.0 - c;
             let target = if c > 0.0 && s < onset {
-                (ln_floor - ln_gain) * (1.0 - s.max(0.0) / onset)
+                ((ln_floor - ln_gain) * (1.0 - s.max(0.0) / onset)).max(LN_SMALLEST_FACTOR)
             } else {
                 0.0
             };
@@ -880,6 +880,11 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
 
     /// Changes the alignment-dependent slack weight rule between steps (the next step uses it).
     pub fn set_conflict_damping(&mut self, damping: ConflictDamping) {
+        if self.damping.is_off() && !damping.is_off() {
+            // From l everywhere: the factors start at 1 and follow at the rate from the last
+            // step on, rather than jumping to their targets.
+            self.damping_time = self.last_time;
+        }
         self.damping = damping;
         // Read K (and the degrees) again at the next step; back to l where the rule is off.
         self.steady = None;
@@ -1106,6 +1111,10 @@ fn write_k_rows(g: &mut [f64], k: &[f64], n_dense: usize, n_u: usize, n_soft: us
         g_row[n_u..].copy_from_slice(k_row);
     }
 }
+
+/// The smallest factor the conflict damping puts on a slack weight, `ln 1e-12` (whatever the
+/// floor and the chain below: a slack column scaled by at most `1e6`).
+const LN_SMALLEST_FACTOR: f64 = -27.631_021_115_928_547;
 
 /// The bounds `lb <= u <= ub` (length `n_u`) of the safety rows that act on one input each
 /// (`bound_rows`: row `r`, input `j`; `a_rj u_j >= b_r`). Fails when they contradict each other.

@@ -66,7 +66,7 @@ struct Level<Q> {
 ///     .task("down", track(-1.0))
 ///     .slack_weight(1e6)
 ///     .build::<ActiveSetSolver, _>(prio, Default::default())?;
-/// let mut hqp = HqpController::new(inner, Default::default());
+/// let mut hqp = HqpController::new(inner, Default::default())?;
 /// hqp.set_levels(&[vec!["up"], vec!["down"]])?;
 /// assert!(hqp.step(&[0.0, 0.0], 0.0)?.is_solved());
 /// // "up" is met (h = -(x0 - 1)^2 = -1 must rise at rate 1: u0 = 0.5, up to the slack weight's
@@ -101,10 +101,13 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> std::fmt::Debug for HqpCo
 }
 
 impl<S: ControlAffine, Q: QpSolver, P: Prioritization> HqpController<S, Q, P> {
-    /// The hierarchy over `inner`'s tasks, empty until [`HqpController::set_levels`] (only the
-    /// safety rows then: `u` is the smallest command that keeps them). `settings` configure
-    /// the backend of every level.
-    pub fn new(inner: Controller<S, Q, P>, settings: Q::Settings) -> Self {
+    /// The hierarchy over `inner`'s tasks, empty until [`HqpController::set_levels`] (one QP
+    /// of the safety rows alone then: `u` is the smallest command that keeps them).
+    /// `settings` configure the backend of every level.
+    ///
+    /// # Errors
+    /// The backend refusing its settings ([`ConfigError::Solver`]).
+    pub fn new(inner: Controller<S, Q, P>, settings: Q::Settings) -> Result<Self, ConfigError> {
         let n_u = inner.n_u;
         let n_tasks = inner.n_tasks();
         let bound: Vec<usize> = inner.bound_rows.iter().map(|&(r, _)| r).collect();
@@ -113,7 +116,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> HqpController<S, Q, P> {
             .flat_map(|lay| lay.rows.clone())
             .filter(|r| !bound.contains(r))
             .collect();
-        Self {
+        let mut hqp = Self {
             inner,
             settings,
             levels: Vec::new(),
@@ -122,7 +125,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> HqpController<S, Q, P> {
             delta: vec![0.0; n_tasks],
             lb: vec![f64::NEG_INFINITY; n_u],
             ub: vec![f64::INFINITY; n_u],
-        }
+        };
+        hqp.set_levels::<[&str; 0], &str>(&[])?;
+        Ok(hqp)
     }
 
     /// Sets the hierarchy: soft task names per level, highest first (tasks left out take no

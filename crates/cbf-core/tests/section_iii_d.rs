@@ -201,7 +201,11 @@ fn the_strict_hierarchy_baseline() {
     let mut hqp = HqpController::new(
         build(&[up.clone(), down.clone(), side.clone()], true),
         Default::default(),
-    );
+    )
+    .unwrap();
+    // Empty, the hierarchy is the safety rows' QP: at rest inside the disc, u = 0.
+    assert!(hqp.step(&x, 0.0).unwrap().is_solved());
+    assert_eq!(hqp.u(), [0.0, 0.0]);
     hqp.set_levels(&[vec!["up"], vec!["down"]]).unwrap();
     assert!(hqp.step(&x, 0.0).unwrap().is_solved());
     // "up" is level 1 and "down" conflicts with it on x0: level 2 must keep up's row at its
@@ -246,4 +250,46 @@ fn the_strict_hierarchy_baseline() {
         let err = hqp.set_levels(&levels).unwrap_err().to_string();
         assert!(err.contains(needle), "{err}");
     }
+}
+
+/// Switching the conflict damping on in the middle of a run: the lower task's factor starts
+/// at 1 and moves at the rule's rate (no jump of the weight, so none of the command), and the
+/// higher task keeps `l`.
+#[test]
+fn damping_switched_on_mid_run_follows_its_rate() {
+    let l = 1e3;
+    let mut ctl = ControllerBuilder::new(VelocityResolved::new(2))
+        .conflict_damping(ConflictDamping::off())
+        .slack_weight(l)
+        .task("up", track(&[0], &[1.0], 1.0, 1.0))
+        .task("down", track(&[0], &[-1.0], 1.0, 1.0))
+        .build::<ActiveSetSolver, _>(
+            stack(vec![vec![0], vec![1]], &["up", "down"]),
+            Default::default(),
+        )
+        .unwrap();
+    let dt = 1e-3;
+    let x = [0.2, 0.0];
+    for k in 0..10 {
+        assert!(ctl.step(&x, k as f64 * dt).unwrap().is_solved());
+    }
+    let rule = ConflictDamping::recommended();
+    ctl.set_conflict_damping(rule);
+    let mut last = 1.0;
+    for k in 10..2000 {
+        assert!(ctl.step(&x, k as f64 * dt).unwrap().is_solved());
+        let f = ctl.report(1).unwrap().slack_weight / l;
+        assert!(
+            f <= last && f >= last * (-rule.rate() * dt).exp() * (1.0 - 1e-12),
+            "step {k}: {last} -> {f}"
+        );
+        assert_eq!(
+            ctl.report(0).unwrap().slack_weight,
+            l,
+            "the higher task keeps l"
+        );
+        last = f;
+    }
+    // The rows are exactly opposed: the lower task ends at the floor.
+    assert!((last / rule.floor() - 1.0).abs() < 1e-2, "{last}");
 }

@@ -224,10 +224,9 @@ pub fn build(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scenari
         let settings = AnySettings::for_backend(
             Backend::from_name(built.backend).expect("the backend was resolved"),
         );
-        built.hierarchy = Some(Hierarchy::new(
-            scenario,
-            HqpController::new(inner, settings),
-        )?);
+        let hqp = HqpController::new(inner, settings)
+            .map_err(|e| scenario.error("controller", Problem::Controller(e)))?;
+        built.hierarchy = Some(Hierarchy::new(scenario, hqp)?);
     }
     Ok(built)
 }

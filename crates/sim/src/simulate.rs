@@ -351,6 +351,9 @@ impl<'s> Simulation<'s> {
                     for j in 0..n {
                         stage.x[j] = self.q[j] + s * dt * stage.k[c - 1][j];
                     }
+                    if let Some(hierarchy) = &mut self.built.hierarchy {
+                        hierarchy.advance(t + s * dt);
+                    }
                     self.built
                         .step(&stage.x, t + s * dt)
                         .map_err(|e| step_failed(t + s * dt, e))?;

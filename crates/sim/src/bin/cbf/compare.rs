@@ -9,7 +9,7 @@ use sim::build::final_levels;
 use sim::output::Staging;
 use sim::scenario::{embedded, Scenario, SweepMethod};
 use sim::simulate::{RunError, RunOptions};
-use sim::sweep::{run_sweep, run_variant, RunFigures, RunRow, SweepPlan};
+use sim::sweep::{run_sweep, run_variant, Quantiles, RunFigures, RunRow, SweepPlan};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -126,16 +126,19 @@ fn row(
     let mut p99: Vec<f64> = rows.iter().map(|r| r.figures.step_p99_us).collect();
     let ok = rows.iter().filter(|r| panda(&r.figures)).count();
     let unsafe_runs = (rows.iter())
-        .filter(|r| r.figures.safety_h_min.iter().any(|&(_, h, _)| h < -1e-9))
+        .filter(|r| (r.figures.safety_h_min.iter()).any(|&(_, h, _)| h.is_nan() || h < -1e-9))
         .count();
     let failed_runs = (rows.iter())
         .filter(|r| r.figures.non_optimal_steps > 0)
         .count();
+    // Nearest-rank quantiles, as sweep.json's.
     let q = |v: &mut Vec<f64>, p: f64| {
-        v.sort_by(f64::total_cmp);
-        v.get(((v.len() as f64 - 1.0) * p).round() as usize)
-            .copied()
-            .unwrap_or(f64::NAN)
+        let of = Quantiles::of(v);
+        if p >= 0.99 {
+            of.p99
+        } else {
+            of.p50
+        }
     };
     let _ = writeln!(
         table,
