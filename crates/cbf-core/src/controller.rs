@@ -285,6 +285,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         Ok(Controller {
             slack_weight: self.slack_weight,
             damping: self.conflict_damping,
+            ln_floor: self.conflict_damping.floor().ln(),
             conflict: ConflictState::new(n_soft, soft_rows.len()),
             weight_factor: vec![1.0; n_soft],
             slack_scale: vec![1.0; n_soft],
@@ -407,6 +408,8 @@ pub struct Controller<S, Q, P> {
     slack_weight: f64,
     /// The alignment-dependent slack weight rule.
     damping: ConflictDamping,
+    /// `ln floor` of the conflict damping (kept with it, not taken every step).
+    ln_floor: f64,
     /// The conflicts of the last step.
     conflict: ConflictState,
     /// `f_i = l_i / l` per slack at the last step.
@@ -748,7 +751,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         // ln f_target = (ln floor - ln A_i) (1 - s / onset) below the onset, ln f moving at
         // most rate * elapsed.
         let step = self.damping.rate() * elapsed.max(0.0);
-        let (ln_floor, onset) = (self.damping.floor().ln(), self.damping.onset());
+        let (ln_floor, onset) = (self.ln_floor, self.damping.onset());
         let mut changed = false;
         for ((((ln_f, factor), scale), &c), &ln_gain) in (self.ln_factor.iter_mut())
             .zip(&mut self.weight_factor)
@@ -839,10 +842,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     }
 
     fn fallback(&mut self, x: &[f64]) {
-        self.system.fallback_input(x, &mut self.u);
-        if self.u.iter().any(|v| !v.is_finite()) {
-            self.u.fill(0.0);
-        }
+        fallback_command(&self.system, x, &mut self.u);
         self.delta.fill(0.0);
         self.warm_valid = false;
     }
@@ -886,6 +886,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             self.damping_time = self.last_time;
         }
         self.damping = damping;
+        self.ln_floor = damping.floor().ln();
         // Read K (and the degrees) again at the next step; back to l where the rule is off.
         self.steady = None;
         if damping.is_off() {
@@ -1109,6 +1110,14 @@ fn write_k_rows(g: &mut [f64], k: &[f64], n_dense: usize, n_u: usize, n_soft: us
         .zip(k.chunks_exact(n_soft))
     {
         g_row[n_u..].copy_from_slice(k_row);
+    }
+}
+
+/// The system's fallback input at `x` into `u`, or zero if it is not finite (never NaN).
+pub(crate) fn fallback_command<S: ControlAffine>(system: &S, x: &[f64], u: &mut [f64]) {
+    system.fallback_input(x, u);
+    if u.iter().any(|v| !v.is_finite()) {
+        u.fill(0.0);
     }
 }
 

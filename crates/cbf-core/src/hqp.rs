@@ -21,7 +21,7 @@
 //! continuous `K(t)`. The prioritization the inner controller was built with (and its `rho`)
 //! is not used for the hierarchy; the conflict damping is not used either.
 
-use crate::controller::{safety_bounds, Controller};
+use crate::controller::{fallback_command, safety_bounds, Controller};
 use crate::error::{ConfigError, StepError};
 use crate::report::{FallbackReason, StepInfo, StepOutcome};
 use crate::system::ControlAffine;
@@ -341,10 +341,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> HqpController<S, Q, P> {
         iterations: u32,
         solve_time: Duration,
     ) -> StepInfo {
-        self.inner.system.fallback_input(x, &mut self.u);
-        if self.u.iter().any(|v| !v.is_finite()) {
-            self.u.fill(0.0);
-        }
+        fallback_command(&self.inner.system, x, &mut self.u);
         self.delta.fill(0.0);
         StepInfo {
             outcome: StepOutcome::Fallback(reason),

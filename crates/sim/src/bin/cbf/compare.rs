@@ -4,9 +4,9 @@
 //! `[sweep]` tables); one Markdown table, printed and written to DIR/comparison.md.
 
 use crate::fail::Failure;
+use crate::sweep::prepare_parallel;
 use clap::Args;
 use sim::build::final_levels;
-use sim::output::Staging;
 use sim::scenario::{embedded, Scenario, SweepMethod};
 use sim::simulate::{RunError, RunOptions};
 use sim::sweep::{run_sweep, run_variant, Quantiles, RunFigures, RunRow, SweepPlan};
@@ -40,14 +40,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     if args.threads == Some(0) {
         return Err(Failure::input("--threads: must be at least 1"));
     }
-    let mut staging = Staging::new();
-    staging
-        .prepare_dir(&args.out)
-        .map_err(|e| Failure::input(format!("--out: {e}")))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| Failure::runtime(format!("--threads: {e}")))?;
+    let (mut staging, pool) = prepare_parallel(&args.out, args.threads)?;
     let options = RunOptions {
         timing: true,
         ..RunOptions::default()

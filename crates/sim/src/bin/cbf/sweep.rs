@@ -87,6 +87,23 @@ impl Method {
     }
 }
 
+/// The output directory, checked and ready for staged files, and a worker pool of `threads`
+/// (`None`: all cores), for `cbf sweep` and `cbf compare`.
+pub fn prepare_parallel(
+    out: &std::path::Path,
+    threads: Option<usize>,
+) -> Result<(Staging, rayon::ThreadPool), Failure> {
+    let mut staging = Staging::new();
+    staging
+        .prepare_dir(out)
+        .map_err(|e| Failure::input(format!("--out: {e}")))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Failure::runtime(format!("--threads: {e}")))?;
+    Ok((staging, pool))
+}
+
 /// Parses `i/n` with `1 <= i <= n`.
 fn parse_shard(text: &str) -> Result<(u64, u64), Failure> {
     let bad = |why: &str| Failure::input(format!("--shard '{text}': {why}"));
@@ -136,14 +153,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     };
     // Bad input before any run: the first variant of each method must build.
     check_first(&scenario, &plan)?;
-    let mut staging = Staging::new();
-    staging
-        .prepare_dir(&args.out)
-        .map_err(|e| Failure::input(format!("--out: {e}")))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| Failure::runtime(format!("--threads: {e}")))?;
+    let (mut staging, pool) = prepare_parallel(&args.out, args.threads)?;
     let rows_total = (range.1 - range.0) * switch.len() as u64;
     let bar = if io::stderr().is_terminal() {
         let bar = ProgressBar::new(rows_total);
