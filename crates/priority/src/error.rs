@@ -115,6 +115,25 @@ pub enum PriorityError {
         /// Rows with a positive LP multiplier: a subset of rows that alone admits no `d > 0`.
         rows: Vec<usize>,
     },
+    /// The rows of a user-given `K` ask the slacks for a ratio along a chain of relations that
+    /// the QP cannot meet in double precision.
+    #[error(
+        "the rows of K ask the slacks for a ratio of {ratio:.3e} between task {top} and task \
+         {bottom} along a chain of {length} relations, beyond the bound {bound:.0e} \
+         (priority::MAX_CHAIN_RATIO): lower the ratios of the rows (kappa) or use fewer levels"
+    )]
+    ChainTooDeep {
+        /// The largest product of the rows' ratios along a chain.
+        ratio: f64,
+        /// Column of the task at the top of that chain.
+        top: usize,
+        /// Column of the task at its bottom.
+        bottom: usize,
+        /// Relations along it.
+        length: usize,
+        /// [`crate::MAX_CHAIN_RATIO`].
+        bound: f64,
+    },
     /// Two tasks of a task set share a name.
     #[error("task name '{name}' is given twice (tasks {first} and {second})")]
     DuplicateTaskName {

@@ -153,6 +153,7 @@ mod well_formed;
 pub use error::{EventKind, Origin, PriorityError};
 pub use event::{Change, Event};
 pub use fixed::FixedPriority;
+pub use kappa::MAX_CHAIN_RATIO;
 pub use live::LiveSchedule;
 pub use names::UnknownName;
 pub use profile::Profile;

@@ -74,6 +74,12 @@ impl LiveSchedule {
     /// A live schedule over `tasks` that starts in the stack `levels` (names, highest level
     /// first; tasks not listed are absent, `rho = 0`, until inserted).
     ///
+    /// Events pushed later may build a stack of up to one level per task, so `kappa` is capped
+    /// as a [`crate::Schedule`] caps it for a stack that deep: `K` uses
+    /// `min(kappa, MAX_CHAIN_RATIO^(1 / (n - 1)))` for `n` tasks ([`crate::MAX_CHAIN_RATIO`];
+    /// [`LiveSchedule::kappa`] is the ratio used). With up to four tasks and `kappa <= 46` it is
+    /// `kappa` itself.
+    ///
     /// # Errors
     /// [`PriorityError::InvalidKappa`] unless `kappa` is finite and `> 1`; as
     /// [`TaskSet::stack`] for the levels (named as the initial stack).
@@ -88,7 +94,8 @@ impl LiveSchedule {
         L: AsRef<[S]>,
         S: AsRef<str>,
     {
-        let kappa = Kappa::new(kappa)?;
+        // No stack of these tasks can have more levels than there are tasks.
+        let kappa = Kappa::new(kappa)?.capped_for(tasks.len());
         let stack = tasks.stack_at(levels, Origin::InitialStack)?;
         Ok(Self {
             plan: Plan::new(&stack, kappa, method),
@@ -99,6 +106,12 @@ impl LiveSchedule {
             latest_event: f64::NEG_INFINITY,
             pushed: 0,
         })
+    }
+
+    /// The ratio between the slacks of consecutive levels that `K` uses (see
+    /// [`LiveSchedule::new`]).
+    pub fn kappa(&self) -> f64 {
+        self.plan.kappa()
     }
 
     /// Starts the transition of `event` at its time, from the state at that time.

@@ -110,6 +110,11 @@ impl Plan {
         &self.pairs
     }
 
+    /// The ratio between the slacks of consecutive levels.
+    pub(crate) fn kappa(&self) -> f64 {
+        self.kappa.value()
+    }
+
     /// The transition method.
     pub(crate) fn method(&self) -> TransitionMethod {
         self.method

@@ -18,7 +18,9 @@ pub struct ScheduleSpec {
     pub initial: Vec<Vec<String>>,
     /// The events, in any order (they are sorted by time; events at one instant keep this order).
     pub events: Vec<Event>,
-    /// Ratio between the slacks of consecutive levels, `> 1`.
+    /// Ratio between the slacks of consecutive levels, `> 1`; capped for deep stacks so that
+    /// the ratio across the deepest stack the schedule holds stays within
+    /// [`crate::MAX_CHAIN_RATIO`] ([`Schedule::kappa`] is the ratio used).
     pub kappa: f64,
     /// How every priority change moves `K` (the CLI's `--switch`).
     pub method: TransitionMethod,
@@ -38,6 +40,7 @@ pub struct Schedule {
     insertion_form: InsertionForm,
     plan: Plan,
     breakpoints: Vec<f64>,
+    depth: usize,
 }
 
 /// One transition: the events of one instant, composed.
@@ -59,9 +62,12 @@ impl Schedule {
     /// [`PriorityError::SwapWithItself`], [`PriorityError::LevelOutOfRange`]; for two events at
     /// one instant: [`PriorityError::AmbiguousEvents`], [`PriorityError::ConflictingTransitions`].
     pub fn new(spec: &ScheduleSpec) -> Result<Self, PriorityError> {
-        let kappa = Kappa::new(spec.kappa)?;
+        let requested = Kappa::new(spec.kappa)?;
         let initial = spec.tasks.stack_at(&spec.initial, Origin::InitialStack)?;
         let transitions = compose_events(&spec.tasks, &initial, &spec.events)?;
+        let depth = (transitions.iter().map(|tr| tr.target.levels().len()))
+            .fold(initial.levels().len(), usize::max);
+        let kappa = requested.capped_for(depth);
         let mut plan = Plan::new(&initial, kappa, spec.method);
         for tr in &transitions {
             plan.transition(tr.time, tr.tau, tr.profile, &tr.target);
@@ -71,7 +77,22 @@ impl Schedule {
             insertion_form: spec.insertion_form,
             breakpoints: plan.breakpoints(),
             plan,
+            depth,
         })
+    }
+
+    /// The ratio between the slacks of consecutive levels that `K` uses: the spec's `kappa`,
+    /// or, when the deepest stack the schedule holds has `L` levels with `kappa^(L - 1)` above
+    /// [`crate::MAX_CHAIN_RATIO`], the ratio `MAX_CHAIN_RATIO^(1 / (L - 1))` (smaller, still
+    /// `> 1`: every level stays above the next, each by that ratio).
+    pub fn kappa(&self) -> f64 {
+        self.plan.kappa()
+    }
+
+    /// The number of levels of the deepest stack the schedule holds (the initial one or one an
+    /// event leads to).
+    pub fn depth(&self) -> usize {
+        self.depth
     }
 
     /// Every time at which a segment of `K(t)` or `rho(t)` starts (event times, stage boundaries,
@@ -277,4 +298,110 @@ pub(crate) fn apply_at(
             n_levels,
         },
     })
+}
+
+#[cfg(test)]
+mod deep_stack_tests {
+    use super::*;
+    use crate::{FixedPriority, LiveSchedule, Slot, MAX_CHAIN_RATIO};
+
+    fn names(n: usize) -> Vec<String> {
+        (0..n).map(|i| format!("p{i}")).collect()
+    }
+
+    /// `n` tasks inserted at t = 0, each on a new lowest level: a chain of `n` levels.
+    fn chain(n: usize, kappa: f64) -> Schedule {
+        let events = (names(n).into_iter())
+            .map(|task| Event::insert(0.0, 1.0, Profile::Smoothstep, task, Slot::Bottom))
+            .collect();
+        Schedule::new(&ScheduleSpec {
+            tasks: TaskSet::new(names(n)).unwrap(),
+            initial: vec![],
+            events,
+            kappa,
+            method: TransitionMethod::Rotate,
+            insertion_form: InsertionForm::Inert,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn a_deep_chain_is_capped_to_the_bound_and_a_shallow_one_is_not() {
+        let deep = chain(16, 30.0);
+        assert_eq!(deep.depth(), 16);
+        let kappa = deep.kappa();
+        assert!(
+            (kappa.powi(15) / MAX_CHAIN_RATIO - 1.0).abs() < 1e-12,
+            "{kappa}"
+        );
+        // At rest every binding row reads delta_i <= delta_j / kappa with the capped ratio, and
+        // the order of the tasks is the order of insertion.
+        let mut k = vec![0.0; deep.n_rows() * 16];
+        deep.k_at(5.0, &mut k);
+        for (r, &(i, j)) in deep.pairs().iter().enumerate() {
+            assert_eq!(k[r * 16 + i], 1.0, "pair ({i}, {j})");
+            assert!(
+                (k[r * 16 + j] + 1.0 / kappa).abs() < 1e-15,
+                "pair ({i}, {j})"
+            );
+        }
+        assert_eq!(chain(4, 30.0).kappa(), 30.0); // 30^3 = 27,000 <= 1e5
+        assert_eq!(chain(2, 10.0).kappa(), 10.0);
+        assert_eq!(chain(16, 1.5).kappa(), 1.5); // 1.5^15 = 438 <= 1e5
+    }
+
+    #[test]
+    fn a_live_schedule_caps_for_one_level_per_task() {
+        let live = |n: usize, kappa: f64| {
+            let tasks = TaskSet::new(names(n)).unwrap();
+            let levels: Vec<Vec<String>> = Vec::new();
+            LiveSchedule::new(
+                tasks,
+                &levels,
+                kappa,
+                TransitionMethod::Rotate,
+                InsertionForm::Inert,
+            )
+            .unwrap()
+        };
+        assert_eq!(live(16, 30.0).kappa(), chain(16, 30.0).kappa());
+        assert_eq!(live(2, 10.0).kappa(), 10.0);
+        assert_eq!(live(4, 46.0).kappa(), 46.0);
+    }
+
+    #[test]
+    fn a_fixed_stack_is_capped_and_a_user_matrix_beyond_the_bound_is_refused() {
+        let tasks = TaskSet::new(names(16)).unwrap();
+        let levels: Vec<Vec<String>> = names(16).into_iter().map(|n| vec![n]).collect();
+        let fixed = FixedPriority::new(tasks.clone(), &levels, 30.0, InsertionForm::Inert).unwrap();
+        let kappa = chain(16, 30.0).kappa();
+        assert!((fixed.matrix()[1] + 1.0 / kappa).abs() < 1e-15);
+
+        let stack = tasks.stack(&levels).unwrap();
+        let (k, n_rows) = stack.chain_matrix(30.0).unwrap();
+        let err =
+            FixedPriority::from_matrix(tasks.clone(), k, n_rows, InsertionForm::Inert).unwrap_err();
+        match &err {
+            PriorityError::ChainTooDeep {
+                ratio,
+                top,
+                bottom,
+                length,
+                bound,
+            } => {
+                assert!((ratio / 30f64.powi(15) - 1.0).abs() < 1e-9, "{ratio}");
+                assert_eq!((*top, *bottom, *length), (0, 15, 15));
+                assert_eq!(*bound, MAX_CHAIN_RATIO);
+            }
+            other => panic!("{other:?}"),
+        }
+        let message = err.to_string();
+        assert!(
+            message.contains("kappa") && message.contains("1e5"),
+            "{message}"
+        );
+        // Within the bound, the same chain is accepted.
+        let (k, n_rows) = stack.chain_matrix(2.0).unwrap();
+        assert!(FixedPriority::from_matrix(tasks, k, n_rows, InsertionForm::Inert).is_ok());
+    }
 }

@@ -13,7 +13,7 @@ use crate::scenario::{
     ControllerSpec, EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError,
     SwitchSpec, TaskParams,
 };
-use crate::summary::{ConflictSummary, Fallback, RunFacts, Summary};
+use crate::summary::{ConflictSummary, Fallback, PrioritySummary, RunFacts, Summary};
 use crate::trace::{StepRecord, Trace, TraceFull};
 use cbf_core::StepOutcome;
 use qp_backends::QpRef;
@@ -377,6 +377,13 @@ impl<'s> Simulation<'s> {
         } else {
             "slack"
         };
+        let schedule = self.built.controller.prioritization();
+        let priority = PrioritySummary {
+            kappa: self.scenario.kappa,
+            kappa_used: schedule.kappa(),
+            levels: schedule.depth(),
+            max_chain_ratio: priority::MAX_CHAIN_RATIO,
+        };
         let Built {
             backend,
             switch,
@@ -407,6 +414,7 @@ impl<'s> Simulation<'s> {
             panda,
             limits,
             worst_conflict,
+            priority,
         };
         let summary = Summary::new(self.scenario, &self.trace, &facts);
         let h_units = self

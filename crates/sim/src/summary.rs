@@ -124,6 +124,8 @@ pub struct Summary {
     pub max_abs_qddot: Vec<f64>,
     /// max |d2u/dt2| per joint, rad/s^3.
     pub max_abs_qdddot: Vec<f64>,
+    /// The priority ratio asked for and used, and the deepest stack.
+    pub priority: PrioritySummary,
     /// Velocity, acceleration and jerk within the Panda's data-sheet limits at every step (`null`
     /// for a robot that is not the built-in Panda).
     pub franka_limits_ok: Option<bool>,
@@ -192,6 +194,22 @@ pub struct RunFacts<'a> {
     pub limits: CommandLimits,
     /// The strongest conflict seen.
     pub worst_conflict: Option<ConflictSummary>,
+    /// The priority ratio the schedule used and its deepest stack.
+    pub priority: PrioritySummary,
+}
+
+/// The ratio between the slacks of consecutive levels: asked for and used.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PrioritySummary {
+    /// The scenario's `kappa`.
+    pub kappa: f64,
+    /// The ratio `K` used: `kappa`, or lower when the deepest stack would take the ratio across
+    /// it beyond `max_chain_ratio` (`kappa_used^(levels - 1) <= max_chain_ratio`).
+    pub kappa_used: f64,
+    /// Levels of the deepest stack the schedule holds.
+    pub levels: usize,
+    /// `priority::MAX_CHAIN_RATIO`.
+    pub max_chain_ratio: f64,
 }
 
 impl Summary {
@@ -281,6 +299,7 @@ impl Summary {
             events,
             non_optimal_steps: facts.non_optimal_steps,
             first_fallback: facts.first_fallback.clone(),
+            priority: facts.priority,
             max_abs_qdot: check.max_abs_qdot,
             max_abs_qddot: check.max_abs_qddot,
             max_abs_qdddot: check.max_abs_qdddot,

@@ -210,12 +210,22 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             s.wall_time_s, s.step_time_us.p50, s.step_time_us.p99
         )
     };
+    let p = &s.priority;
+    let kappa = if p.kappa_used < p.kappa {
+        format!(
+            ", kappa {} lowered to {:.4} for the {} levels of the deepest stack \
+             (kappa^(levels - 1) <= {:.0e})",
+            p.kappa, p.kappa_used, p.levels, p.max_chain_ratio
+        )
+    } else {
+        String::new()
+    };
     let dumped = args
         .dump_qps
         .as_ref()
         .map_or_else(String::new, |d| format!(" and {}", d.display()));
     println!(
-        "{}: {} steps ({timing}), {solver}, {}, {}; wrote {}{dumped}",
+        "{}: {} steps ({timing}){kappa}, {solver}, {}, {}; wrote {}{dumped}",
         s.scenario,
         s.steps,
         limits_line(s),
