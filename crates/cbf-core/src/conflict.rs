@@ -192,6 +192,8 @@ pub(crate) struct SoftRow {
     pub(crate) slack: usize,
 }
 
+/// Soft rows measured again per step once there are more (see [`ConflictState::update`]).
+pub(crate) const ROWS_PER_STEP: usize = 4;
 /// Sweeps of projected Gauss-Seidel in the cone projection (a fixed number, so that the result
 /// is a continuous function of the rows).
 const SWEEPS: usize = 8;
@@ -214,10 +216,22 @@ pub(crate) struct ConflictState {
     live: Vec<bool>,
     /// Cone coefficients (scratch).
     mu: Vec<f64>,
+    /// `g + N mu` of the projection under way (scratch).
+    lin: Vec<f64>,
+    /// `1 / (1 + w_j)` per soft row (scratch).
+    inv_diag: Vec<f64>,
     /// The ridge `w_j` per soft row (scratch).
     ridge: Vec<f64>,
     /// The rows that may enter the cone of the current row (scratch).
     cand: Vec<usize>,
+    /// Per soft row: its last measure `rho_i (1 - d_r^2)`, main partner's slack and cosine.
+    row_measure: Vec<f64>,
+    row_with: Vec<Option<usize>>,
+    row_cos: Vec<f64>,
+    /// Which of the interleaved groups of rows the next step refreshes.
+    phase: usize,
+    /// Whether every row's stored measure is from a refresh since the last reset.
+    primed: bool,
 }
 
 impl ConflictState {
@@ -226,6 +240,7 @@ impl ConflictState {
         self.measure.fill(0.0);
         self.cos.fill(0.0);
         self.with.fill(None);
+        self.primed = false;
     }
 
     pub(crate) fn new(n_soft: usize, n_soft_rows: usize) -> Self {
@@ -236,8 +251,15 @@ impl ConflictState {
             gram: vec![0.0; n_soft_rows * n_soft_rows],
             live: vec![false; n_soft_rows],
             mu: vec![0.0; n_soft_rows],
+            lin: vec![0.0; n_soft_rows],
+            inv_diag: vec![0.0; n_soft_rows],
             ridge: vec![0.0; n_soft_rows],
             cand: Vec::with_capacity(n_soft_rows),
+            row_measure: vec![0.0; n_soft_rows],
+            row_with: vec![None; n_soft_rows],
+            row_cos: vec![0.0; n_soft_rows],
+            phase: 0,
+            primed: false,
         }
     }
 
@@ -254,6 +276,14 @@ impl ConflictState {
     /// `u` makes all of them grow, and the QP meets them only through a huge `u`). For one other
     /// row it is `1 - cos^2` if the rows are antiparallel (`cos < 0`), 1 if not. The task's
     /// measure is `c_i = max over its rows of rho_i (1 - d_r^2)`.
+    ///
+    /// With `every_row` false and more than [`ROWS_PER_STEP`] soft rows, only one of
+    /// `ceil(R / ROWS_PER_STEP)` interleaved groups of rows (`r = phase, phase + stride, ..`) is
+    /// measured again, in turn, and the others keep their last measure: each row's is then at
+    /// most `stride - 1` steps old, and a step's cost stays even (the rows of deep and shallow
+    /// tasks mix in each group). The factors follow their targets at a bounded rate
+    /// ([`ConflictDamping::follow`]), so a target held for a few steps still gives factors
+    /// Lipschitz in time.
     pub(crate) fn update(
         &mut self,
         rows: &[SoftRow],
@@ -261,6 +291,7 @@ impl ConflictState {
         n_u: usize,
         rho: &[f64],
         above: &[f64],
+        every_row: bool,
     ) {
         self.measure.fill(0.0);
         self.cos.fill(0.0);
@@ -292,7 +323,17 @@ impl ConflictState {
             }
         }
         if !two_tasks {
+            self.primed = false;
             return;
+        }
+        // 1 / |a_k| per live row (in `mu`, free until the projections), so that an angle costs a
+        // dot product and two multiplications.
+        for k in 0..n {
+            self.mu[k] = if self.live[k] {
+                1.0 / self.gram[k * n + k].sqrt()
+            } else {
+                0.0
+            };
         }
         for k in 0..n {
             for l in k + 1..n {
@@ -300,7 +341,7 @@ impl ConflictState {
                 // cone of another task's row.
                 let c = if self.live[k] && self.live[l] {
                     let g = dot(row(rows[k].row), row(rows[l].row));
-                    (g / (self.gram[k * n + k] * self.gram[l * n + l]).sqrt()).clamp(-1.0, 1.0)
+                    (g * self.mu[k] * self.mu[l]).clamp(-1.0, 1.0)
                 } else {
                     0.0
                 };
@@ -311,8 +352,17 @@ impl ConflictState {
         for k in 0..n {
             self.gram[k * n + k] = 1.0;
         }
-        for r in 0..n {
+        let stride = if every_row || !self.primed {
+            1
+        } else {
+            n.div_ceil(ROWS_PER_STEP)
+        };
+        let phase = if stride == 1 { 0 } else { self.phase % stride };
+        self.phase = (phase + 1) % stride.max(1);
+        self.primed = true;
+        for r in (phase..n).step_by(stride) {
             let own = rows[r].slack;
+            (self.row_measure[r], self.row_with[r], self.row_cos[r]) = (0.0, None, 0.0);
             if !self.live[r] {
                 continue;
             }
@@ -326,31 +376,35 @@ impl ConflictState {
                 if rj.slack != own && self.live[j] && degree > 0.0 {
                     self.cand.push(j);
                     self.ridge[j] = ridge(degree);
+                    self.inv_diag[j] = 1.0 / (1.0 + self.ridge[j]);
                     obtuse |= self.gram[r * n + j] < 0.0;
                 }
             }
             if !obtuse {
                 continue;
             }
-            // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g, g_j = n_r . n_j, from mu = 0.
+            // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g, g_j = n_r . n_j, from mu = 0,
+            // keeping `lin = g + N mu` (N the Gram matrix of unit rows, unit diagonal) up to
+            // date: a coordinate that does not move costs O(1), one that moves one axpy.
             self.mu.fill(0.0);
+            self.lin.copy_from_slice(&self.gram[r * n..(r + 1) * n]);
             let mut value = 0.0; // |n_r + N mu|^2 + mu' W mu - 1
             for _ in 0..SWEEPS {
                 let mut changed = false;
                 for &j in &self.cand {
-                    let mut grad = self.gram[r * n + j];
-                    for &k in &self.cand {
-                        if k != j {
-                            grad += self.gram[j * n + k] * self.mu[k];
-                        }
-                    }
-                    let d = 1.0 + self.ridge[j];
-                    let new = (-grad / d).max(0.0);
                     let old = self.mu[j];
+                    // The gradient without mu_j's own term: g_j + sum_{k != j} N_jk mu_k.
+                    let grad = self.lin[j] - old;
+                    let d = 1.0 + self.ridge[j];
+                    let new = (-grad * self.inv_diag[j]).max(0.0);
                     if new != old {
                         // Change of the objective when mu_j goes from old to new.
                         value += d * (new * new - old * old) + 2.0 * grad * (new - old);
                         self.mu[j] = new;
+                        let step = new - old;
+                        for (l, &g) in self.lin.iter_mut().zip(&self.gram[j * n..(j + 1) * n]) {
+                            *l += step * g;
+                        }
                         changed = true;
                     }
                 }
@@ -359,19 +413,27 @@ impl ConflictState {
                     break;
                 }
             }
-            let measure = rho[own].clamp(0.0, 1.0) * (-value).clamp(0.0, 1.0);
-            if measure > self.measure[own] {
-                self.measure[own] = measure;
-                // The main partner: the row with the largest coefficient.
-                let (mut best, mut best_mu) = (None, 0.0);
-                for &j in &self.cand {
-                    if self.mu[j] > best_mu {
-                        (best, best_mu) = (Some(j), self.mu[j]);
-                    }
+            self.row_measure[r] = rho[own].clamp(0.0, 1.0) * (-value).clamp(0.0, 1.0);
+            // The main partner: the row with the largest coefficient.
+            let (mut best, mut best_mu) = (None, 0.0);
+            for &j in &self.cand {
+                if self.mu[j] > best_mu {
+                    (best, best_mu) = (Some(j), self.mu[j]);
                 }
-                if let Some(j) = best {
-                    self.with[own] = Some(rows[j].slack);
-                    self.cos[own] = self.gram[r * n + j];
+            }
+            if let Some(j) = best {
+                self.row_with[r] = Some(rows[j].slack);
+                self.row_cos[r] = self.gram[r * n + j];
+            }
+        }
+        // Each task: its strongest row (the first of equal ones, in row order).
+        for (k, row) in rows.iter().enumerate() {
+            let own = row.slack;
+            if self.row_measure[k] > self.measure[own] {
+                self.measure[own] = self.row_measure[k];
+                if let Some(with) = self.row_with[k] {
+                    self.with[own] = Some(with);
+                    self.cos[own] = self.row_cos[k];
                 }
             }
         }
@@ -501,8 +563,16 @@ pub(crate) fn chain_gains(k: &[f64], n_soft: usize, scratch: &mut [f64], ln_gain
                 }
             }
         }
+        let mut changed = false;
         for (g, &s) in gain.iter_mut().zip(scratch.iter()) {
-            *g = s.min(1e12);
+            let next = s.min(1e12);
+            changed |= next != *g;
+            *g = next;
+        }
+        // A fixed point: the remaining passes would write the same values (a chain of L levels
+        // settles after L passes).
+        if !changed {
+            break;
         }
     }
     for g in gain.iter_mut() {
@@ -580,7 +650,7 @@ mod tests {
         // Row 1 is -2 x row 0 tilted by a small angle; row 2 is parallel to row 0.
         let a = [1.0, 0.0, -2.0, 0.2, 3.0, 0.0];
         let mut st = ConflictState::new(3, 3);
-        st.update(&rows, &a, 2, &[1.0, 1.0, 1.0], &ALL);
+        st.update(&rows, &a, 2, &[1.0, 1.0, 1.0], &ALL, true);
         let cos = -2.0 / (4.04_f64).sqrt();
         // One antiparallel partner: 1 - d^2 = cos^2 / (1 + w_0).
         assert!((st.cos[0] - cos).abs() < 1e-15);
@@ -589,15 +659,15 @@ mod tests {
         // Rows 0 and 2 are parallel: each conflicts with row 1 only, by the same amount.
         assert!((st.measure[2] - st.measure[0]).abs() < 1e-12);
         // Half-inserted task 1: its own measure halves, the others see it through w = 1.
-        st.update(&rows, &a, 2, &[1.0, 0.5, 1.0], &ALL);
+        st.update(&rows, &a, 2, &[1.0, 0.5, 1.0], &ALL, true);
         assert!((st.measure[0] - cos * cos / (2.0 + RIDGE)).abs() < 1e-12);
         assert!(st.measure[1] <= 0.5 + 1e-12 && st.measure[1] > 0.49);
         // Not inserted at all: no conflict for anyone with it.
-        st.update(&rows, &a, 2, &[1.0, 0.0, 1.0], &ALL);
+        st.update(&rows, &a, 2, &[1.0, 0.0, 1.0], &ALL, true);
         assert_eq!(st.measure, [0.0, 0.0, 0.0]);
         // A vanishing row: no conflict, no NaN.
         let a0 = [0.0, 0.0, -2.0, 0.2, 3.0, 0.0];
-        st.update(&rows, &a0, 2, &[1.0, 1.0, 1.0], &ALL);
+        st.update(&rows, &a0, 2, &[1.0, 1.0, 1.0], &ALL, true);
         assert_eq!(st.measure[0], 0.0);
         assert!(st.measure[1] > 0.98);
     }
@@ -618,9 +688,9 @@ mod tests {
         ] {
             for (above_2, above_3) in [(&ALL[..4], &ALL[..]), (&one_sided_2, &one_sided_3)] {
                 let mut fast = ConflictState::new(2, 2);
-                fast.update(&two, &a[..6], 3, &rho, above_2);
+                fast.update(&two, &a[..6], 3, &rho, above_2, true);
                 let mut general = ConflictState::new(3, 3);
-                general.update(&three, &a, 3, &[rho[0], rho[1], 0.0], above_3);
+                general.update(&three, &a, 3, &[rho[0], rho[1], 0.0], above_3, true);
                 for s in 0..2 {
                     assert!(
                         (fast.measure[s] - general.measure[s]).abs() < 1e-14,
@@ -697,13 +767,13 @@ mod tests {
         let (c, s) = (-0.5, 0.75_f64.sqrt());
         let a = [1.0, 0.0, 0.0, c, s, 0.0, c, -s, 0.0];
         let mut st = ConflictState::new(3, 3);
-        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0], &ALL);
+        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0], &ALL, true);
         for &m in &st.measure {
             assert!(m > 0.99, "{:?}", st.measure);
         }
         // Tilt the third out of the plane: the cancellation is partial.
         let a = [1.0, 0.0, 0.0, c, s, 0.0, c, -s, 1.0];
-        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0], &ALL);
+        st.update(&rows, &a, 3, &[1.0, 1.0, 1.0], &ALL, true);
         assert!(
             st.measure[0] < 0.9 && st.measure[0] > 0.25,
             "{:?}",

@@ -4,7 +4,7 @@
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
-use priority::{Event, InsertionForm, LiveSchedule, Prioritization, PriorityError};
+use priority::{Event, InsertionForm, LiveSchedule, Prioritization, PriorityError, RedundantRows};
 use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMajor};
 
 use crate::class_k::ClassK;
@@ -325,6 +325,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             rho: vec![1.0; n_soft],
             steady: None,
             k_rows_stale: true,
+            redundant: RedundantRows::new(n_k, n_soft),
             last_time: None,
             p,
             q: vec![0.0; n_z],
@@ -440,6 +441,10 @@ pub struct Controller<S, Q, P> {
     /// Whether `K` was read since its rows were last written into `G` (they are written with the
     /// rest of the QP, so that a step that fails before leaves `G` as the last assembled QP).
     k_rows_stale: bool,
+    /// Finds the rows of `K` that cannot bind: their right-hand side in the QP is `+inf`, which
+    /// the backends leave out (a chain at rest keeps its `L - 1` neighbour relations of the
+    /// `n (n - 1) / 2` pairwise rows).
+    redundant: RedundantRows,
     /// The time of the latest step whose input was valid (live events may not start before it).
     last_time: Option<f64>,
     pub(crate) system: S,
@@ -745,8 +750,14 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         }
         let elapsed = self.damping_time.map_or(f64::INFINITY, |last| t - last);
         self.damping_time = Some(self.damping_time.map_or(t, |last| last.max(t)));
-        self.conflict
-            .update(&self.soft_rows, &self.a, self.n_u, &self.rho, &self.above);
+        self.conflict.update(
+            &self.soft_rows,
+            &self.a,
+            self.n_u,
+            &self.rho,
+            &self.above,
+            false,
+        );
         // In logarithms, so that a step costs one exp per slack whose factor moves:
         // ln f_target = (ln floor - ln A_i) (1 - s / onset) below the onset, ln f moving at
         // most rate * elapsed.
@@ -801,9 +812,14 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             *h = -rho * self.b[r];
         }
         self.slack_columns_stale = false;
-        // The rows of K, when read since they were written (their right-hand sides stay 0).
+        // The rows of K, when read since they were written: right-hand side 0, or `+inf` (left
+        // out by the solver) for a row that cannot bind (`priority::RedundantRows`).
         if self.k_rows_stale {
             write_k_rows(&mut self.g, &self.k, self.n_dense, n_u, self.n_soft);
+            let redundant = self.redundant.find(&self.k);
+            for (h, &redundant) in self.h_qp[self.n_dense..].iter_mut().zip(redundant) {
+                *h = if redundant { f64::INFINITY } else { 0.0 };
+            }
             self.k_rows_stale = false;
         }
         if self.bound_rows.is_empty() {
@@ -858,19 +874,24 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         &self.delta
     }
 
-    /// Measures the conflicts of the last step's soft rows now, for [`TaskReport::conflict`]:
-    /// the step does it itself while the conflict damping is on; with it off
-    /// ([`ConflictDamping::off`]), this gives the same diagnostics on request, at the cost of
-    /// one conflict pass. Changes nothing of the command or of the next step.
+    /// Measures the conflicts of the last step's soft rows now, for [`TaskReport::conflict`],
+    /// with the conflict damping off ([`ConflictDamping::off`]): the same diagnostics as the
+    /// rule computes, on request, at the cost of one conflict pass over every row. With the rule
+    /// on, the step measures them itself (with more than four soft rows, a quarter of them per
+    /// step in turn) and this does nothing. Changes nothing of the command or of the next step.
     pub fn measure_conflicts(&mut self) {
-        if self.n_soft < 2 {
+        if self.n_soft < 2 || !self.damping.is_off() {
             return;
         }
-        if self.damping.is_off() {
-            priority_degrees(&self.k, self.n_soft, &mut self.above);
-        }
-        self.conflict
-            .update(&self.soft_rows, &self.a, self.n_u, &self.rho, &self.above);
+        priority_degrees(&self.k, self.n_soft, &mut self.above);
+        self.conflict.update(
+            &self.soft_rows,
+            &self.a,
+            self.n_u,
+            &self.rho,
+            &self.above,
+            true,
+        );
     }
 
     /// The alignment-dependent slack weight rule in use.

@@ -6,12 +6,14 @@ use crate::error::PriorityError;
 /// QP is asked for: `kappa^(levels - 1) <= MAX_CHAIN_RATIO`.
 ///
 /// At rest, the rows of a chain of `L` levels ask the slacks for `delta_top <= delta_bottom /
-/// kappa^(L - 1)`; the QP then weighs slacks whose squares span `kappa^(2 (L - 1))`, and the
-/// conflict damping scales a slack by up to `1e6` more. Both backends solve every QP of 16
-/// conflicting position tasks on 16 levels of the Panda up to a chain ratio of `1e6` and fail on
-/// most steps from `1e8` (Clarabel: `NumericalTrouble`); the bound keeps a decade of margin
-/// (`docs/method.md`, *Deep stacks*).
-pub const MAX_CHAIN_RATIO: f64 = 1e5;
+/// kappa^(L - 1)`; the QP then weighs slacks whose squares span `kappa^(2 (L - 1))`, on top of
+/// the conflict damping's scaling of a slack by up to `1e6`. Measured on 6 to 16 conflicting
+/// position tasks of the Panda, one per level, 10 s runs: the active-set backend solves every
+/// QP up to a chain ratio of `1e8`; Clarabel fails on some steps from `1e4` (4 of 10,001 with 16
+/// tasks) and on most from `1e8`, and solves every QP at `1e3` (`docs/method.md`, *Deep
+/// stacks*). Stacks of up to three levels with `kappa <= 31.6`, the paper's two levels with any
+/// `kappa <= 1000`, are never capped.
+pub const MAX_CHAIN_RATIO: f64 = 1e3;
 
 /// `kappa`, finite and `> 1`: a task one level higher is relaxed at most `1 / kappa` as much.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,8 +70,8 @@ mod tests {
         assert_eq!(kappa.capped_for(0).value(), 30.0);
         assert_eq!(kappa.capped_for(1).value(), 30.0);
         assert_eq!(kappa.capped_for(2).value(), 30.0);
-        assert_eq!(kappa.capped_for(4).value(), 30.0); // 30^3 = 27,000
-        for levels in [5, 8, 12, 16, 64] {
+        assert_eq!(kappa.capped_for(3).value(), 30.0); // 30^2 = 900
+        for levels in [4, 5, 8, 12, 16, 64] {
             let capped = kappa.capped_for(levels).value();
             assert!(capped > 1.0 && capped < 30.0, "{levels}: {capped}");
             let chain = capped.powi(i32::try_from(levels - 1).unwrap());
@@ -78,6 +80,6 @@ mod tests {
                 "{levels}: {chain}"
             );
         }
-        assert!((kappa.capped_for(16).value() - 10f64.powf(5.0 / 15.0)).abs() < 1e-12);
+        assert!((kappa.capped_for(16).value() - 10f64.powf(3.0 / 15.0)).abs() < 1e-12);
     }
 }

@@ -77,8 +77,8 @@ impl LiveSchedule {
     /// Events pushed later may build a stack of up to one level per task, so `kappa` is capped
     /// as a [`crate::Schedule`] caps it for a stack that deep: `K` uses
     /// `min(kappa, MAX_CHAIN_RATIO^(1 / (n - 1)))` for `n` tasks ([`crate::MAX_CHAIN_RATIO`];
-    /// [`LiveSchedule::kappa`] is the ratio used). With up to four tasks and `kappa <= 46` it is
-    /// `kappa` itself.
+    /// [`LiveSchedule::kappa`] is the ratio used). With up to three tasks and `kappa <= 31.6`
+    /// it is `kappa` itself.
     ///
     /// # Errors
     /// [`PriorityError::InvalidKappa`] unless `kappa` is finite and `> 1`; as

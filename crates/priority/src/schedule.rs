@@ -345,9 +345,10 @@ mod deep_stack_tests {
                 "pair ({i}, {j})"
             );
         }
-        assert_eq!(chain(4, 30.0).kappa(), 30.0); // 30^3 = 27,000 <= 1e5
+        assert_eq!(chain(3, 30.0).kappa(), 30.0); // 30^2 = 900 <= 1e3
+        assert!((chain(4, 30.0).kappa() - 10.0).abs() < 1e-12); // 30^3 > 1e3: 1e3^(1/3)
         assert_eq!(chain(2, 10.0).kappa(), 10.0);
-        assert_eq!(chain(16, 1.5).kappa(), 1.5); // 1.5^15 = 438 <= 1e5
+        assert_eq!(chain(16, 1.5).kappa(), 1.5); // 1.5^15 = 438 <= 1e3
     }
 
     #[test]
@@ -366,7 +367,7 @@ mod deep_stack_tests {
         };
         assert_eq!(live(16, 30.0).kappa(), chain(16, 30.0).kappa());
         assert_eq!(live(2, 10.0).kappa(), 10.0);
-        assert_eq!(live(4, 46.0).kappa(), 46.0);
+        assert_eq!(live(3, 30.0).kappa(), 30.0);
     }
 
     #[test]
@@ -397,11 +398,12 @@ mod deep_stack_tests {
         }
         let message = err.to_string();
         assert!(
-            message.contains("kappa") && message.contains("1e5"),
+            message.contains("kappa") && message.contains("1e3"),
             "{message}"
         );
         // Within the bound, the same chain is accepted.
-        let (k, n_rows) = stack.chain_matrix(2.0).unwrap();
-        assert!(FixedPriority::from_matrix(tasks, k, n_rows, InsertionForm::Inert).is_ok());
+        let (k, n_rows) = stack.chain_matrix(1.5).unwrap();
+        let fixed = FixedPriority::from_matrix(tasks, k, n_rows, InsertionForm::Inert);
+        assert!(fixed.is_ok(), "{fixed:?}");
     }
 }

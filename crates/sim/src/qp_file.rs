@@ -6,7 +6,7 @@
 //!
 //! as a JSON object `{"P": [[..], ..], "q": [..], "G": .., "h": .., "A": .., "b": .., "lb": .., "ub": ..}`
 //! with dense row-major matrices; `G`/`h`, `A`/`b`, `lb`, `ub` are optional and `null` bound
-//! entries mean unbounded.
+//! entries mean unbounded (a `null` entry of `h` is `+inf`: the row binds nothing).
 
 use qp_backends::{QpDims, QpError, QpRef, RowMajor};
 use serde::{Deserialize, Serialize};
@@ -43,8 +43,10 @@ struct QpJson {
     q: Vec<f64>,
     #[serde(default)]
     G: Option<Vec<Vec<f64>>>,
+    /// `null` entries: `+inf`, a row that binds nothing (as the controller writes redundant
+    /// rows of `K`).
     #[serde(default)]
-    h: Option<Vec<f64>>,
+    h: Option<Vec<Option<f64>>>,
     #[serde(default)]
     A: Option<Vec<Vec<f64>>>,
     #[serde(default)]
@@ -109,7 +111,8 @@ impl QpData {
     fn from_raw(raw: QpJson) -> Result<Self, QpFileError> {
         let n = raw.q.len();
         let p = flatten("P", &raw.P, Some(n), n)?;
-        let (g, h) = pair("G", "h", raw.G.as_deref(), raw.h, n)?;
+        let h = (raw.h).map(|h| h.into_iter().map(|v| v.unwrap_or(f64::INFINITY)).collect());
+        let (g, h) = pair("G", "h", raw.G.as_deref(), h, n)?;
         let (a, b) = pair("A", "b", raw.A.as_deref(), raw.b, n)?;
         let bound = |field: &str,
                      v: Option<Vec<Option<f64>>>,
@@ -270,6 +273,17 @@ mod tests {
         assert_eq!(qp.ub, Some(vec![f64::INFINITY, 4.0]));
         let back = to_json_value(&qp.view().expect("view"));
         assert_eq!(back["lb"], serde_json::json!([0.0, null]));
+    }
+
+    #[test]
+    fn a_null_right_hand_side_is_a_row_that_binds_nothing_and_round_trips() {
+        let qp = QpData::from_json(
+            r#"{"P": [[2, 0], [0, 2]], "q": [-2, -5], "G": [[1, 2], [0, 1]], "h": [3, null]}"#,
+        )
+        .expect("valid");
+        assert_eq!(qp.h, vec![3.0, f64::INFINITY]);
+        let back = to_json_value(&qp.view().expect("view"));
+        assert_eq!(back["h"], serde_json::json!([3.0, null]));
     }
 
     #[test]
