@@ -67,7 +67,11 @@ fn run_case(seed: u64, n_soft: usize, kappa: f64, l: f64, inert: bool) {
     let stack = Stack::from_indices(levels, n_soft).unwrap();
     let names = TaskSet::new((0..n_soft).map(|i| format!("t{i}"))).unwrap();
     let prio = FixedPriority::from_stack(names, &stack, kappa, form).unwrap();
-    let (k, n_rows) = stack.chain_matrix(kappa).unwrap();
+    // The matrix the controller reads (kappa capped for a deep stack: priority::MAX_CHAIN_RATIO).
+    let (k, n_rows) = (
+        prio.matrix().to_vec(),
+        priority::Prioritization::n_rows(&prio),
+    );
     let mut ctl = builder
         .build::<ActiveSetSolver, _>(prio, Default::default())
         .unwrap();

@@ -134,6 +134,20 @@ pub enum PriorityError {
         /// [`crate::MAX_CHAIN_RATIO`].
         bound: f64,
     },
+    /// A stack deeper than a [`crate::LiveSchedule`] was built for.
+    #[error(
+        "{at}: the stack would have {levels} levels, more than the {max_levels} this live \
+         schedule was built for (its kappa is capped for that depth); build it with \
+         LiveSchedule::with_max_levels and more levels"
+    )]
+    TooManyLevels {
+        /// The initial stack or the event.
+        at: Origin,
+        /// Levels the stack would have.
+        levels: usize,
+        /// Levels allowed.
+        max_levels: usize,
+    },
     /// Two tasks of a task set share a name.
     #[error("task name '{name}' is given twice (tasks {first} and {second})")]
     DuplicateTaskName {

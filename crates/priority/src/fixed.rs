@@ -148,49 +148,6 @@ impl Prioritization for FixedPriority {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn stack_and_matrix_forms() {
-        let tasks = TaskSet::new(["a", "b", "c"]).unwrap();
-        let stack = Stack::from_indices(vec![vec![1], vec![0]], 3).unwrap();
-        let fixed =
-            FixedPriority::from_stack(tasks.clone(), &stack, 3.0, InsertionForm::Paper).unwrap();
-        assert_eq!(
-            FixedPriority::new(tasks.clone(), &[["b"], ["a"]], 3.0, InsertionForm::Paper),
-            Ok(fixed.clone())
-        );
-        assert_eq!((fixed.n_rows(), fixed.n_tasks()), (1, 3));
-        let (mut k, mut rho) = (vec![0.0; 3], vec![0.0; 3]);
-        fixed.k_at(0.0, &mut k);
-        fixed.rho_at(0.0, &mut rho);
-        assert_eq!(k, vec![-1.0 / 3.0, 1.0, 0.0]);
-        assert_eq!(rho, vec![1.0, 1.0, 0.0]);
-        assert_eq!(
-            fixed.steady_span(-3.0),
-            Some(f64::NEG_INFINITY..f64::INFINITY)
-        );
-        let two = TaskSet::new(["a", "b"]).unwrap();
-        let e = FixedPriority::from_matrix(two.clone(), vec![1.0, 1.0], 1, InsertionForm::Inert)
-            .unwrap_err();
-        assert!(matches!(e, PriorityError::NotWellFormed { .. }));
-        assert!(matches!(
-            FixedPriority::from_stack(tasks, &stack, 1.0, InsertionForm::Inert),
-            Err(PriorityError::InvalidKappa { .. })
-        ));
-        assert_eq!(
-            FixedPriority::from_stack(two, &stack, 3.0, InsertionForm::Inert),
-            Err(PriorityError::TaskCount {
-                what: "stack",
-                expected: 2,
-                got: 3
-            })
-        );
-    }
-}
-
 /// Fails when the rows of `k` (row-major, `n` columns, well-formed) ask for a ratio beyond
 /// [`MAX_CHAIN_RATIO`] along a chain: a row with `K_ri > 0` asks `delta_i <= (|K_rj| / K_ri)
 /// delta_j` of each task `j` with `K_rj < 0`, a ratio `K_ri / |K_rj|`; the products of these
@@ -245,5 +202,48 @@ fn check_chain_ratio(k: &[f64], n: usize) -> Result<(), PriorityError> {
             bound: MAX_CHAIN_RATIO,
         }),
         _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stack_and_matrix_forms() {
+        let tasks = TaskSet::new(["a", "b", "c"]).unwrap();
+        let stack = Stack::from_indices(vec![vec![1], vec![0]], 3).unwrap();
+        let fixed =
+            FixedPriority::from_stack(tasks.clone(), &stack, 3.0, InsertionForm::Paper).unwrap();
+        assert_eq!(
+            FixedPriority::new(tasks.clone(), &[["b"], ["a"]], 3.0, InsertionForm::Paper),
+            Ok(fixed.clone())
+        );
+        assert_eq!((fixed.n_rows(), fixed.n_tasks()), (1, 3));
+        let (mut k, mut rho) = (vec![0.0; 3], vec![0.0; 3]);
+        fixed.k_at(0.0, &mut k);
+        fixed.rho_at(0.0, &mut rho);
+        assert_eq!(k, vec![-1.0 / 3.0, 1.0, 0.0]);
+        assert_eq!(rho, vec![1.0, 1.0, 0.0]);
+        assert_eq!(
+            fixed.steady_span(-3.0),
+            Some(f64::NEG_INFINITY..f64::INFINITY)
+        );
+        let two = TaskSet::new(["a", "b"]).unwrap();
+        let e = FixedPriority::from_matrix(two.clone(), vec![1.0, 1.0], 1, InsertionForm::Inert)
+            .unwrap_err();
+        assert!(matches!(e, PriorityError::NotWellFormed { .. }));
+        assert!(matches!(
+            FixedPriority::from_stack(tasks, &stack, 1.0, InsertionForm::Inert),
+            Err(PriorityError::InvalidKappa { .. })
+        ));
+        assert_eq!(
+            FixedPriority::from_stack(two, &stack, 3.0, InsertionForm::Inert),
+            Err(PriorityError::TaskCount {
+                what: "stack",
+                expected: 2,
+                got: 3
+            })
+        );
     }
 }

@@ -62,6 +62,8 @@ pub struct LiveSchedule {
     plan: Plan,
     /// The stack after every event pushed so far (where the last transition ends).
     stack: Stack,
+    /// The deepest stack allowed (`kappa` is capped for it).
+    max_levels: usize,
     /// The latest (finite) time read, `-inf` before the first read.
     latest_read: Cell<f64>,
     /// The time of the latest event pushed, `-inf` before the first.
@@ -78,7 +80,7 @@ impl LiveSchedule {
     /// as a [`crate::Schedule`] caps it for a stack that deep: `K` uses
     /// `min(kappa, MAX_CHAIN_RATIO^(1 / (n - 1)))` for `n` tasks ([`crate::MAX_CHAIN_RATIO`];
     /// [`LiveSchedule::kappa`] is the ratio used). With up to three tasks and `kappa <= 31.6`
-    /// it is `kappa` itself.
+    /// it is `kappa` itself; [`LiveSchedule::with_max_levels`] caps for fewer levels.
     ///
     /// # Errors
     /// [`PriorityError::InvalidKappa`] unless `kappa` is finite and `> 1`; as
@@ -95,13 +97,46 @@ impl LiveSchedule {
         S: AsRef<str>,
     {
         // No stack of these tasks can have more levels than there are tasks.
-        let kappa = Kappa::new(kappa)?.capped_for(tasks.len());
+        let max_levels = tasks.len().max(1);
+        Self::with_max_levels(tasks, levels, kappa, max_levels, method, insertion_form)
+    }
+
+    /// As [`LiveSchedule::new`], for stacks of at most `max_levels` levels: `K` uses
+    /// `min(kappa, MAX_CHAIN_RATIO^(1 / (max_levels - 1)))`, and a pushed event that would make
+    /// the stack deeper is refused ([`PriorityError::TooManyLevels`]). Fed the events of a
+    /// [`crate::Schedule`] with `max_levels` its [`crate::Schedule::depth`], it reads the same
+    /// bits.
+    ///
+    /// # Errors
+    /// As [`LiveSchedule::new`]; [`PriorityError::TooManyLevels`] when the initial stack has more
+    /// than `max_levels` levels (or `max_levels` is 0).
+    pub fn with_max_levels<L, S>(
+        tasks: TaskSet,
+        levels: &[L],
+        kappa: f64,
+        max_levels: usize,
+        method: TransitionMethod,
+        insertion_form: InsertionForm,
+    ) -> Result<Self, PriorityError>
+    where
+        L: AsRef<[S]>,
+        S: AsRef<str>,
+    {
+        let kappa = Kappa::new(kappa)?.capped_for(max_levels);
         let stack = tasks.stack_at(levels, Origin::InitialStack)?;
+        if max_levels == 0 || stack.levels().len() > max_levels {
+            return Err(PriorityError::TooManyLevels {
+                at: Origin::InitialStack,
+                levels: stack.levels().len(),
+                max_levels,
+            });
+        }
         Ok(Self {
             plan: Plan::new(&stack, kappa, method),
             tasks,
             insertion_form,
             stack,
+            max_levels,
             latest_read: Cell::new(f64::NEG_INFINITY),
             latest_event: f64::NEG_INFINITY,
             pushed: 0,
@@ -123,7 +158,8 @@ impl LiveSchedule {
     /// [`PriorityError::NotInStack`], [`PriorityError::AlreadyInStack`],
     /// [`PriorityError::SwapWithItself`], [`PriorityError::LevelOutOfRange`],
     /// [`PriorityError::DuplicateTask`] when the change does not fit the stack the earlier events
-    /// lead to. Errors name the event as [`Origin::Pushed`].
+    /// lead to; [`PriorityError::TooManyLevels`] when it would make the stack deeper than the
+    /// schedule was built for. Errors name the event as [`Origin::Pushed`].
     pub fn push(&mut self, event: Event) -> Result<(), PriorityError> {
         let at = Origin::Pushed {
             index: self.pushed,
@@ -158,6 +194,13 @@ impl LiveSchedule {
         }
         let mut stack = self.stack.clone();
         apply_at(&self.tasks, &mut stack, at, &event)?;
+        if stack.levels().len() > self.max_levels {
+            return Err(PriorityError::TooManyLevels {
+                at,
+                levels: stack.levels().len(),
+                max_levels: self.max_levels,
+            });
+        }
         self.plan
             .transition(event.time, event.tau, event.profile, &stack);
         self.stack = stack;

@@ -366,6 +366,37 @@ mod deep_stack_tests {
             .unwrap()
         };
         assert_eq!(live(16, 30.0).kappa(), chain(16, 30.0).kappa());
+        // Built for two levels: kappa itself, and a third level is refused by name.
+        let tasks = TaskSet::new(names(16)).unwrap();
+        let mut two = LiveSchedule::with_max_levels(
+            tasks,
+            &[vec!["p0".to_owned()], vec!["p1".to_owned()]],
+            30.0,
+            2,
+            TransitionMethod::Rotate,
+            InsertionForm::Inert,
+        )
+        .unwrap();
+        assert_eq!(two.kappa(), 30.0);
+        let join = Event::insert(1.0, 1.0, Profile::Smoothstep, "p2", Slot::Join(1));
+        two.push(join).unwrap();
+        let deeper = Event::insert(2.0, 1.0, Profile::Smoothstep, "p3", Slot::Bottom);
+        let err = two.push(deeper).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                PriorityError::TooManyLevels {
+                    levels: 3,
+                    max_levels: 2,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        assert!(
+            err.to_string().starts_with("pushed event 1 (insert)"),
+            "{err}"
+        );
         assert_eq!(live(2, 10.0).kappa(), 10.0);
         assert_eq!(live(3, 30.0).kappa(), 30.0);
     }

@@ -258,7 +258,8 @@ proptest! {
         let r = random_schedule(seed, n, n_events, method);
         let spec = rescaled(&r.spec, scale);
         let s = Schedule::new(&spec).unwrap();
-        let mut live = LiveSchedule::new(spec.tasks.clone(), &spec.initial, spec.kappa, method, spec.insertion_form).unwrap();
+        // Built for the schedule's deepest stack, so that both cap kappa alike.
+        let mut live = LiveSchedule::with_max_levels(spec.tasks.clone(), &spec.initial, spec.kappa, s.depth(), method, spec.insertion_form).unwrap();
         let mut ts: Vec<f64> = (0..).map(|i| 1e-3 * f64::from(i)).take_while(|&t| t <= r.settled * scale + 0.5).collect();
         for &b in s.breakpoints() {
             ts.extend([b - 1e-9, b, b + 1e-9]);
