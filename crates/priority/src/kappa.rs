@@ -8,11 +8,11 @@ use crate::error::PriorityError;
 /// At rest, the rows of a chain of `L` levels ask the slacks for `delta_top <= delta_bottom /
 /// kappa^(L - 1)`; the QP then weighs slacks whose squares span `kappa^(2 (L - 1))`, on top of
 /// the conflict damping's scaling of a slack by up to `1e6`. Measured on 6 to 16 conflicting
-/// position tasks of the Panda, one per level, 10 s runs: the active-set backend solves every
-/// QP up to a chain ratio of `1e8`; Clarabel fails on some steps from `1e4` (4 of 10,001 with 16
-/// tasks) and on most from `1e8`, and solves every QP at `1e3` (`docs/method.md`, *Deep
-/// stacks*). Stacks of up to three levels with `kappa <= 31.6`, the paper's two levels with any
-/// `kappa <= 1000`, are never capped.
+/// position tasks of the Panda, one per level, 10 s runs: the active-set backend solves every QP
+/// up to a chain ratio of `1e8`; Clarabel fails on some steps from `1e4` and on most steps of the
+/// deep stacks from `1e5`, and solves them at `1e3` (`docs/method.md`, *Deep stacks*). Stacks
+/// of up to three levels with `kappa <= 31.6`, the paper's two levels with any `kappa <= 1000`,
+/// are never capped.
 pub const MAX_CHAIN_RATIO: f64 = 1e3;
 
 /// `kappa`, finite and `> 1`: a task one level higher is relaxed at most `1 / kappa` as much.
