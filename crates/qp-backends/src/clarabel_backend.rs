@@ -87,7 +87,13 @@ enum Origin {
 ///   and nonzero costs one rebuild, not one per switch.
 ///
 /// A solve that breaks either builds the solver again (with the pattern grown to hold the new
-/// entries); [`ClarabelSolver::solver_builds`] counts the builds. In the controller's loop, the
+/// entries); [`ClarabelSolver::solver_builds`] counts the builds. A solve updated in place that
+/// ends without an answer (`AlmostSolved` and the other statuses read as
+/// [`QpStatus::NumericalTrouble`]) is solved once more by a solver built for its data: the
+/// equilibration of an older build, reapplied to rows that have since grown or shrunk by orders
+/// of magnitude (a task's rows scaled by its `rho(t)` during an insertion), can stall Clarabel on
+/// a QP that a fresh solver solves (one step of 10,001 of six conflicting tasks inserted at
+/// once, `docs/method.md`, *Deep stacks*). In the controller's loop, the
 /// steps that build are the first, those where an entry of `G` is nonzero for the first time
 /// (a soft task's rows get their first nonzero entries in `u` when its `rho(t)` leaves 0, at its
 /// insertion), and those where the set of rows changes: a joint-limit bound crossing
@@ -555,8 +561,24 @@ impl QpSolver for ClarabelSolver {
             });
         };
         let grew = self.note_pattern(qp);
-        if grew || !self.update_in_place(qp) {
+        let fresh = grew || !self.update_in_place(qp);
+        if fresh {
             self.build(qp, m_eq);
+        }
+        if let Some(solver) = self.built.as_mut().map(|b| &mut b.solver) {
+            solver.solve();
+        }
+        let stalled = |b: &Option<Box<Built>>| {
+            b.as_ref()
+                .is_some_and(|b| map_status(b.solver.solution.status) == QpStatus::NumericalTrouble)
+        };
+        if !fresh && stalled(&self.built) {
+            // The equilibration of the build, reapplied to data that moved far from it, can
+            // stall Clarabel where a solver built for this data does not: once, from scratch.
+            self.build(qp, m_eq);
+            if let Some(solver) = self.built.as_mut().map(|b| &mut b.solver) {
+                solver.solve();
+            }
         }
         let Some(solver) = self.built.as_mut().map(|b| &mut b.solver) else {
             // Sizes and settings are checked above, so Clarabel has nothing left to refuse.
@@ -566,7 +588,6 @@ impl QpSolver for ClarabelSolver {
                 objective: 0.0,
             });
         };
-        solver.solve();
         let sol = &solver.solution;
         let mut status = map_status(sol.status);
         if sol
