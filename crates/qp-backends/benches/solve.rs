@@ -12,7 +12,7 @@
 //! * `kernel/*`: `d = J' n` at n = 10 written as plain loops vs faer's `matmul`, the measurement
 //!   behind the crate's choice of plain-loop kernels.
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/it/common/mod.rs"]
 mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -75,7 +75,7 @@ enum Origin {
 /// runs from its own default starting point, as a fresh solver would. The equilibration (row and
 /// column scaling) computed at the build is reapplied to the new data rather than computed
 /// again, so the iterates differ a little from a fresh solver's and may stop an iteration
-/// earlier or later; the answers agree within Clarabel's tolerances (`tests/adversarial.rs`
+/// earlier or later; the answers agree within Clarabel's tolerances (`tests/it/adversarial.rs`
 /// compares them along random sequences of changes). That holds while the problem keeps the
 /// structure the solver was built with:
 ///
@@ -104,7 +104,7 @@ enum Origin {
 /// the solve reuses its buffers. A solve that builds the solver allocates Clarabel's matrices,
 /// factorisation and workspaces: 130 allocations, 21 kB, on the controller's QP (counted with a
 /// counting allocator), where every solve took 141 allocations and 23 kB when each one built its
-/// own solver. `tests/alloc.rs` checks at most one allocation per solve updated in place. A clone
+/// own solver. `tests/it/alloc.rs` checks at most one allocation per solve updated in place. A clone
 /// shares no Clarabel solver: its first solve builds one.
 ///
 /// Statuses: `Solved` is [`QpStatus::Optimal`]; `PrimalInfeasible` / `AlmostPrimalInfeasible` are

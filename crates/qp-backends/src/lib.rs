@@ -124,7 +124,7 @@
 //! guessed ones included, is still checked on the computed `x`: the guessed rows' slacks taken
 //! from the `k x k` system, `(V'V) lambda - (b - N'x0)`, were cheaper but missed the rounding of
 //! forming `x` and accepted answers that broke rows by up to 1e5 times the tolerance on
-//! ill-conditioned working sets (`tests/adversarial.rs`).
+//! ill-conditioned working sets (`tests/it/adversarial.rs`).
 //!
 //! What makes the cold path cheap: the working set is kept as the thin QR factorisation
 //! `L^{-1} N = Q1 R` (a row enters by one Gram-Schmidt step, `O(q n)`), not as the classic

@@ -1,0 +1,21 @@
+//! The integration tests of `qp-backends`, in one test binary so that a fresh build links one
+//! executable instead of one per file. Each module is one group of tests; run a group with
+//! `cargo test -p qp-backends --test it adversarial::` (a test name filter), list them with
+//! `cargo test -p qp-backends --test it -- --list`.
+//!
+//! The allocation tests share the binary: [`test_kit::CountingAllocator`] counts per thread,
+//! so tests running in parallel on other threads do not disturb their counts.
+
+#[global_allocator]
+static ALLOC: test_kit::CountingAllocator = test_kit::CountingAllocator;
+
+mod common;
+
+mod adversarial;
+mod alloc;
+mod bad_input;
+mod classic;
+mod conformance;
+mod random;
+mod scaling;
+mod warm;
