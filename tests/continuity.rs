@@ -1,9 +1,9 @@
 //! The design card's property, on the whole chain (scenario -> Panda kinematics -> CBF rows ->
 //! K(t), rho(t) -> QP -> integration): the commanded joint velocity u(t) stays continuous while
 //! priorities change, tasks are inserted and events overlap, *when* K(t) moves by rotation
-//! (Prop. 6 and 7; MATH.md section 5), and it does not when K jumps.
+//! (Prop. 6 and 7; docs/method.md#time-varying-priorities), and it does not when K jumps.
 //!
-//! Each case perturbs the paper's experiment (MATH.md section 8): a random start near the ready
+//! Each case perturbs the paper's experiment (docs/method.md#the-experiment): a random start near the ready
 //! pose, the position task inserted at a random time, the swap at a random later time (often
 //! while the insertion is still ramping), random transition times and profiles. The runs are
 //! short (a few seconds at 1 kHz) so that the property test stays quick.
@@ -186,7 +186,7 @@ fn a_kink_at_the_start_of_a_linear_ramp_is_not_a_jump() {
     );
 }
 
-/// The three behaviours of MATH.md section 5 on the paper's run itself, printed for the README:
+/// The three behaviours of docs/method.md#time-varying-priorities on the paper's run itself, printed for the README:
 /// `cargo test --release --test continuity -- --ignored --nocapture`.
 #[test]
 #[ignore = "prints the measured peaks of the default scenario"]

@@ -1,4 +1,4 @@
-//! Criterion bench of `Controller::step` for the paper's configuration (MATH.md section 8) with the
+//! Criterion bench of `Controller::step` for the paper's configuration (docs/method.md#the-experiment) with the
 //! kinematics stubbed by fixed Jacobians, so it measures task evaluation + QP assembly + solve:
 //! 7 joints, joint limits (safety, as bounds), a 3-D position task and a 2-D image-point task (soft,
 //! image above position, kappa = 10) in `step_paper_config_7dof_2soft`; the same plus a soft posture

@@ -1,5 +1,5 @@
 //! Control barrier functions `h(sigma, t)` on a task output, with `dh/dsigma` and `dh/dt`
-//! (MATH.md section 1; the paper's Definition 1 and Example 2).
+//! (docs/method.md#system-and-tasks; the paper's Definition 1 and Example 2).
 //!
 //! Every barrier is usable both ways: from inside its set (`h > 0`) it keeps the set invariant; from
 //! outside (`h < 0`) the CBF row drives `h` up to 0 (set stability).

@@ -109,8 +109,8 @@ impl ConflictDamping {
         Ok(Self { floor, onset, rate })
     }
 
-    /// `floor = 1e-4`, `onset = 1`, `rate = 50 /s`: the best of the measured candidates (crate
-    /// docs, *Conflicts and chattering*), and the builder's default.
+    /// `floor = 1e-4`, `onset = 1`, `rate = 50 /s`: the best of the measured candidates
+    /// (docs/benchmarks.md#conflicts-chattering-and-the-conflict-damping), and the builder's default.
     pub const fn recommended() -> Self {
         Self {
             floor: Self::RECOMMENDED_FLOOR,

@@ -76,7 +76,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     /// weight and those of the tasks below it are lowered from `l` towards `floor l`; the
     /// tasks above keep `l`. That keeps the command bounded and smooth where tasks conflict,
     /// and the higher task accurate. Default [`ConflictDamping::recommended`] (`floor = 1e-4`,
-    /// `onset = 0.6`, the measured cure: crate docs, *Conflicts and chattering*);
+    /// `onset = 1`, `rate = 50` 1/s: docs/method.md#conflicts-and-the-conflict-damping);
     /// [`ConflictDamping::off`] keeps `l` everywhere (the paper's QP).
     pub fn conflict_damping(mut self, damping: ConflictDamping) -> Self {
         self.conflict_damping = damping;
@@ -374,7 +374,7 @@ enum WarmMode {
     Continue,
 }
 
-/// The multi-task CBF controller (paper eq. 12 / 13, MATH.md sections 2 to 6).
+/// The multi-task CBF controller (paper eq. 12 / 13, docs/method.md).
 ///
 /// Each [`Controller::step`] builds, for `z = (u, delta)` (`delta` one slack per soft task, in
 /// the order of the prioritization's columns, [`priority::Prioritization::tasks`]):

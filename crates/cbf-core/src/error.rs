@@ -129,7 +129,7 @@ pub enum ConfigError {
         /// priority)"`.
         what: &'static str,
     },
-    /// `K(t)` admits no `d > 0` with `K d <= 0`: the QP could be infeasible (MATH.md section 4).
+    /// `K(t)` admits no `d > 0` with `K d <= 0`: the QP could be infeasible (docs/method.md#priorities-the-matrix-k).
     #[error("K({t}) is not well-formed (no d > 0 with K d <= 0): {source}")]
     IllFormedK {
         /// The time at which `K` was checked.

@@ -1,4 +1,4 @@
-//! The joint-limit task (MATH.md section 1): one safety row per joint,
+//! The joint-limit task (docs/method.md#system-and-tasks): one safety row per joint,
 //! `h_i = gamma_T (q_max_i - q_i)(q_i - q_min_i)`, positive strictly inside the limits.
 
 use crate::barrier::{check_intervals, interval_row};

@@ -1,4 +1,4 @@
-//! Task outputs `sigma = k(x)` with their Jacobians `J = dk/dx` (MATH.md section 1).
+//! Task outputs `sigma = k(x)` with their Jacobians `J = dk/dx` (docs/method.md#system-and-tasks).
 //!
 //! Robot outputs (an end-effector position, a point feature in a camera) are in the `robot` module.
 

@@ -10,7 +10,7 @@
 //!   `J` = the linear rows of the geometric Jacobian (base axes), 3 x n.
 //! * [`PointFeature`]: `sigma = s = (X/Z, Y/Z)`, the normalised image coordinates of a static
 //!   world point (base frame, m) seen by a [`Camera`], with the image Jacobian
-//!   `ds/dq = L_s blockdiag(R_cw, R_cw) J_c` (MATH.md section 7), 2 x n. A point at or behind the
+//!   `ds/dq = L_s blockdiag(R_cw, R_cw) J_c` (docs/method.md#visual-servoing-of-a-point-feature), 2 x n. A point at or behind the
 //!   camera plane is an [`EvalError::Kinematics`] error at step time.
 //! * [`joint_limits`]: the joint-limit task from the chain's URDF limits.
 

@@ -1,4 +1,4 @@
-//! Control-affine systems `x' = f(x) + g(x) u` (MATH.md section 1).
+//! Control-affine systems `x' = f(x) + g(x) u` (docs/method.md#system-and-tasks).
 
 use crate::error::EvalError;
 

@@ -1,10 +1,10 @@
 //! The task interface: a task writes `h`, `dh/dx` and `dh/dt` for its rows; the controller turns
-//! them into QP rows (MATH.md section 2). Tasks never build the QP themselves.
+//! them into QP rows (docs/method.md#the-constraint-of-a-task). Tasks never build the QP themselves.
 
 use crate::class_k::ClassK;
 use crate::error::{ConfigError, EvalError, SetTargetError};
 
-/// Whether a task may be relaxed (MATH.md section 3).
+/// Whether a task may be relaxed (docs/method.md#one-qp-for-all-tasks).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Criticality {
     /// Safety-critical: no slack variable; its rows `a . u >= b` always hold (or the step falls back).

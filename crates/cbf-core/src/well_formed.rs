@@ -1,4 +1,4 @@
-//! The configuration-time check that `K` is well-formed (MATH.md section 4), by the priority
+//! The configuration-time check that `K` is well-formed (docs/method.md#priorities-the-matrix-k), by the priority
 //! crate's LP.
 
 use crate::error::ConfigError;

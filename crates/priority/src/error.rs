@@ -103,7 +103,7 @@ pub enum PriorityError {
         /// The offending value.
         value: f64,
     },
-    /// No `d > 0` satisfies `K d <= 0`: the QP could become infeasible (MATH.md section 4).
+    /// No `d > 0` satisfies `K d <= 0`: the QP could become infeasible (docs/method.md#priorities-the-matrix-k).
     #[error(
         "K ({n_rows} x {n_tasks}) is not well-formed: no d > 0 satisfies K d <= 0; rows {rows:?} together force a slack to 0"
     )]

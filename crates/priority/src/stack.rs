@@ -285,7 +285,7 @@ mod tests {
 
     #[test]
     fn paper_example_chain_matrix() {
-        // T1 > T3 > T2 (tasks 0, 2, 1): rows [1, 0, -1/k] and [0, -1/k, 1] (MATH.md section 4).
+        // T1 > T3 > T2 (tasks 0, 2, 1): rows [1, 0, -1/k] and [0, -1/k, 1] (docs/method.md#priorities-the-matrix-k).
         let s = Stack::from_indices(vec![vec![0], vec![2], vec![1]], 3).unwrap();
         let (k, rows) = s.chain_matrix(2.0).unwrap();
         assert_eq!(rows, 2);

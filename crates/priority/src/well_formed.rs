@@ -22,7 +22,7 @@ const PIVOT_TOL: f64 = 1e-12;
 const CHECK_TOL: f64 = 1e-9;
 
 /// Checks that `K` (row-major, `n_rows x n_tasks`) is well-formed: some `d > 0` satisfies
-/// `K d <= 0` (MATH.md section 4), which keeps the QP of paper eq. (10) feasible for any task data.
+/// `K d <= 0` (docs/method.md#priorities-the-matrix-k), which keeps the QP of paper eq. (10) feasible for any task data.
 ///
 /// Returns a certificate `d` (length `n_tasks`, every entry `>= 1`, `K d <= 0` up to a relative
 /// `1e-9`).

@@ -1,5 +1,5 @@
 //! A pinhole camera on a chain frame: projection of a world point and the image Jacobian of a
-//! point feature (MATH.md section 7).
+//! point feature (docs/method.md#visual-servoing-of-a-point-feature).
 
 use nalgebra::{
     Dyn, IsometryMatrix3, Matrix, Matrix2x6, Point3, RawStorageMut, Vector2, Vector3, U2,
@@ -153,7 +153,7 @@ impl Camera {
     /// The 2 x n image Jacobian `ds/dq` of the normalised coordinates of the static world point
     /// `p` (base frame, m) into `out`, and the point's [`Projection`].
     ///
-    /// Equal to `L_s * blockdiag(R_cw, R_cw) * J_c` (MATH.md section 7) with `J_c` the geometric
+    /// Equal to `L_s * blockdiag(R_cw, R_cw) * J_c` (docs/method.md#visual-servoing-of-a-point-feature) with `J_c` the geometric
     /// Jacobian of the camera frame origin in base axes, computed here without forming either
     /// factor: a revolute joint with axis `z_j` through `o_j` moves the point in camera
     /// coordinates by `dX/dq_j = -R_cw (z_j x (p - o_j))`, a prismatic one by `-R_cw z_j`, and
@@ -242,7 +242,7 @@ impl Camera {
 
 /// The interaction matrix `L_s` of a point feature at normalised coordinates `s = (x, y)` and
 /// depth `z` (m): `s' = L_s (v, w)` with the camera twist `(v, w)` in camera axes
-/// (MATH.md section 7). `z` must exceed [`MIN_DEPTH`].
+/// (docs/method.md#visual-servoing-of-a-point-feature). `z` must exceed [`MIN_DEPTH`].
 pub fn interaction_matrix(s: &Vector2<f64>, z: f64) -> Result<Matrix2x6<f64>, KinError> {
     if z.is_nan() || z <= MIN_DEPTH {
         return Err(KinError::PointNotInFront { depth: z });

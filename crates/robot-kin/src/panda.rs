@@ -1,4 +1,4 @@
-//! The Franka Emika Panda, built in from its public data sheet (MATH.md section 9).
+//! The Franka Emika Panda, built in from its public data sheet (docs/method.md#the-pandas-data).
 //!
 //! The kinematics are Craig's modified Denavit-Hartenberg parameters: the transform from link
 //! `i-1` to link `i` is `RotX(alpha_i) TransX(a_i) RotZ(q_i) TransZ(d_i)` (the table's row `i`

@@ -1,5 +1,5 @@
 //! `cbf kin`: forward kinematics and geometric Jacobians of a URDF chain at given configurations,
-//! as the JSON object of CLI.md.
+//! as the JSON object of docs/cli.md#cbf-kin.
 //!
 //! `position` and `rotation` are the tip link frame in the base link frame (m, a rotation matrix
 //! whose columns are the tip axes in base coordinates); `jacobian` has rows `(vx, vy, vz, wx, wy,

@@ -1,4 +1,4 @@
-//! The QP file format of `cbf qp solve` and `--dump-qps` (CLI.md, the qpsolvers convention):
+//! The QP file format of `cbf qp solve` and `--dump-qps` (docs/cli.md#the-qp-format, the qpsolvers convention):
 //!
 //! ```text
 //! minimize 1/2 x'Px + q'x   subject to   Gx <= h,   Ax = b,   lb <= x <= ub

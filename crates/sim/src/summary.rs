@@ -1,4 +1,4 @@
-//! `summary.json`: what a run did, in numbers a script can check (CLI.md).
+//! `summary.json`: what a run did, in numbers a script can check (docs/cli.md#summaryjson).
 
 use crate::limits::{check_commands, CommandLimits, Violation};
 use crate::scenario::{EventAction, Scenario};

@@ -1,6 +1,6 @@
 //! The per-step record of a run, preallocated so that recording never allocates, and its CSV form.
 //!
-//! Columns (CLI.md): `t`, `q0..q{n-1}` (rad), `u0..u{n-1}` (commanded joint velocities, rad/s),
+//! Columns (docs/cli.md#tracecsv): `t`, `q0..q{n-1}` (rad), `u0..u{n-1}` (commanded joint velocities, rad/s),
 //! `h_NAME` for every task (the smallest row for a multi-row task), `delta_NAME` (0 for safety
 //! tasks), `solver_iterations`, `solve_us` (the QP solve alone) and `step_us` (the whole control
 //! step), both in microseconds of wall time.

@@ -1,4 +1,4 @@
-//! The paper's controller configuration (MATH.md section 8) with the kinematics stubbed by fixed
+//! The paper's controller configuration (docs/method.md#the-experiment) with the kinematics stubbed by fixed
 //! Jacobians, shared by `benches/step.rs` and `examples/profile_step.rs`: 7 joints, joint limits
 //! (safety, as bounds), a 3-D position task and a 2-D image-point task (soft, image above
 //! position, kappa = 10); and the same plus a soft posture task (3 soft tasks).
@@ -31,7 +31,7 @@ pub fn state() -> [f64; 7] {
     q
 }
 
-/// The paper's configuration (MATH.md section 8): joint limits (safety, as bounds), the position
+/// The paper's configuration (docs/method.md#the-experiment): joint limits (safety, as bounds), the position
 /// task and the image task (soft, image above position, kappa = 10): a QP with 9 variables, 3 rows
 /// and 7 bounds.
 pub fn controller() -> Controller<VelocityResolved, ActiveSetSolver, FixedPriority> {

@@ -1,4 +1,4 @@
-//! Insertion gains (MATH.md section 6), with the priority crate's `Schedule` inserting a task at
+//! Insertion gains (docs/method.md#inserting-and-removing-a-task), with the priority crate's `Schedule` inserting a task at
 //! t = 0.3 s (tau = 0.1 s, lowest level). Before the insertion, `InsertionForm::Inert` has no
 //! effect at all (the command equals the run without the task); the paper's form still resists
 //! any decrease of the task's `h`, and pays slack for it.

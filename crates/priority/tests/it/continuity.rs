@@ -1,4 +1,4 @@
-//! Continuity of the QP's solution as `K(t)` varies (paper Prop. 6; MATH.md section 5), solved
+//! Continuity of the QP's solution as `K(t)` varies (paper Prop. 6; docs/method.md#time-varying-priorities), solved
 //! with the qp-backends active-set solver on random conflicting soft tasks:
 //!
 //! * `Rotate`: `|u(t + dt) - u(t)| / dt` stays below `L_p * sigma'_max / (tau / 2)`, where `L_p`

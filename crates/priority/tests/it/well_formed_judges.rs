@@ -77,7 +77,7 @@ fn swap(method: TransitionMethod) -> Schedule {
     .unwrap()
 }
 
-/// MATH.md section 5: the blend half-way is `(1 - 1/kappa)/2 [1, 1]`, i.e. `delta_i + delta_j <= 0`;
+/// docs/method.md#time-varying-priorities: the blend half-way is `(1 - 1/kappa)/2 [1, 1]`, i.e. `delta_i + delta_j <= 0`;
 /// the rotation half-way is `[-1, -1]`. Both judges and the LP agree.
 #[test]
 fn linear_blend_is_ill_formed_half_way_and_rotation_is_not() {

@@ -8,7 +8,7 @@
 //!   random point that satisfies them all.
 //!
 //! Checked: `optimal`, the KKT conditions (tolerances in `common::assert_kkt`), slacks `>= -1e-9`
-//! at the optimum of the controller's QP (MATH.md section 3), warm-started solves equal to cold
+//! at the optimum of the controller's QP (docs/method.md#one-qp-for-all-tasks), warm-started solves equal to cold
 //! ones (1e-8), and agreement between the backends when both are compiled in
 //! (`common::assert_agree`: objective and `P`-norm distance).
 // Every test here runs on a backend; without one the file is empty.

@@ -179,8 +179,8 @@ fn random_point_in_view(
 }
 
 /// The image Jacobian equals both central differences of the projection (step 1e-6, tolerance
-/// 1e-7: s is O(1) with 1/Z up to 5) and the product L_s blockdiag(R_cw, R_cw) J_c of MATH.md
-/// section 7 (tolerance 1e-12), on the Panda and on the exotic arm.
+/// 1e-7: s is O(1) with 1/Z up to 5) and the product L_s blockdiag(R_cw, R_cw) J_c of
+/// docs/method.md#visual-servoing-of-a-point-feature (tolerance 1e-12), on the Panda and on the exotic arm.
 #[test]
 fn image_jacobian_matches_finite_differences_and_the_factored_form() {
     for (chain, link, seed) in [

@@ -75,7 +75,7 @@ fn built_in_names_and_limits_match_the_urdf_fixture_and_data_sheet() {
     assert_eq!(built_in.lower_limits(), loaded.lower_limits());
     assert_eq!(built_in.upper_limits(), loaded.upper_limits());
     assert_eq!(built_in.velocity_limits(), loaded.velocity_limits());
-    // Data sheet values (MATH.md section 9), typed again here.
+    // Data sheet values (docs/method.md#the-pandas-data), typed again here.
     assert_eq!(built_in.lower_limits()[3], -3.0718);
     assert_eq!(built_in.upper_limits()[5], 3.7525);
     assert_eq!(built_in.velocity_limits()[6], 2.61);

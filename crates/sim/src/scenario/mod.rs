@@ -80,7 +80,7 @@ pub struct Scenario {
 /// Where the kinematic chain comes from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum RobotSource {
-    /// The built-in Franka Emika Panda (MATH.md section 9), base `panda_link0`, tip the flange.
+    /// The built-in Franka Emika Panda (docs/method.md#the-pandas-data), base `panda_link0`, tip the flange.
     Panda,
     /// A URDF chain.
     Urdf {

@@ -37,7 +37,7 @@ pub struct ScenarioFile {
     /// How every priority change moves `K(t)`; the CLI's `--switch` overrides it.
     #[serde(default)]
     pub switch: SwitchSpec,
-    /// How an inserted task's row uses its gain `rho(t)` (MATH.md section 6).
+    /// How an inserted task's row uses its gain `rho(t)` (docs/method.md#inserting-and-removing-a-task).
     #[serde(default)]
     pub insertion: InsertionSpec,
     /// The robot and its start configuration.
@@ -284,7 +284,7 @@ pub struct TaskSpec {
     pub kind: TaskKind,
     /// `gamma_T > 0`, the scale of `h` (paper Example 2).
     pub gain: f64,
-    /// Class-K function `gamma(h) = alpha h`, 1/s (MATH.md section 2).
+    /// Class-K function `gamma(h) = alpha h`, 1/s (docs/method.md#the-constraint-of-a-task).
     pub alpha: f64,
     /// `true` makes the task safety-critical (no slack, always active). Default: joint limits and
     /// keep-set tasks are safety-critical, the others soft.

@@ -4,8 +4,8 @@
 //! every step; the controller's conflict damping ([`cbf_core::ConflictDamping::recommended`],
 //! the default) keeps it smooth and within the Panda's velocity limits.
 //!
-//! The comparison table of the candidate cures over 200 schedules (the crate docs of `cbf-core`,
-//! *Conflicts and chattering*, quote it):
+//! The comparison table of the candidate cures over 200 schedules (docs/benchmarks.md#conflicts-chattering-and-the-conflict-damping
+//! records it):
 //! `cargo test --release -p sim --test it chatter:: -- --ignored --nocapture` (set
 //! `CHATTER_SCHEDULES` for another count and `CHATTER_ONLY` to keep the candidates whose name
 //! contains it).

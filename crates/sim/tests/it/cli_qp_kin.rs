@@ -167,7 +167,7 @@ fn kin_jacobian_matches_finite_differences_of_its_own_poses() {
     }
 }
 
-/// At the ready pose the flange is at x = 0.30689 m, z = 0.5903 m (DH table by hand, MATH.md 9).
+/// At the ready pose the flange is at x = 0.30689 m, z = 0.5903 m (DH table by hand, docs/method.md#the-pandas-data).
 #[test]
 fn kin_single_configuration_and_the_ready_pose() {
     let urdf = manifest("../robot-kin/tests/fixtures/panda.urdf");

@@ -1,4 +1,4 @@
-//! `cbf run` end to end on the embedded `conflict` scenario: the files of CLI.md with their
+//! `cbf run` end to end on the embedded `conflict` scenario: the files of docs/cli.md with their
 //! fields, `--dump-qps` (each dumped QP solved again by `cbf qp solve` gives the same `x`),
 //! byte-identical traces with `--no-timing`, `--list` and `--help`; outputs that leave every
 //! other file alone (a user's file in `--out`, `--out .`, the dump inside `--out`), that stay

@@ -34,7 +34,7 @@ impl ConstPriority {
         }
     }
 
-    /// The chain of MATH.md section 4 for `order` (highest first): rows `delta_i - delta_j / kappa <= 0`.
+    /// The chain of docs/method.md#priorities-the-matrix-k for `order` (highest first): rows `delta_i - delta_j / kappa <= 0`.
     pub fn chain(order: &[usize], n_tasks: usize, kappa: f64) -> Self {
         let n_rows = order.len().saturating_sub(1);
         let mut k = vec![0.0; n_rows * n_tasks];

@@ -1,4 +1,4 @@
-//! `cbf`: the command-line program of cbf-stack (CLI.md). Exit status 0 on success, 2 on bad input
+//! `cbf`: the command-line program of cbf-stack (docs/cli.md). Exit status 0 on success, 2 on bad input
 //! (one line on stderr naming the file, the field and what is wrong; for `cbf run` also an
 //! `--out` or `--dump-qps` that is not a directory, lies under a file or cannot be written,
 //! found before the run starts), 1 when a run fails part-way or its outputs cannot be put in
