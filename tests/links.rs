@@ -201,7 +201,11 @@ fn docs_mentions(line: &str) -> Vec<String> {
             .collect();
         let tail = tail.trim_end_matches(['.', '#']);
         // `docs/NAME.md` is a placeholder in prose, not a file.
-        if tail.split('#').next().is_some_and(|p| p.ends_with(".md") && !p.contains("NAME")) {
+        if tail
+            .split('#')
+            .next()
+            .is_some_and(|p| p.ends_with(".md") && !p.contains("NAME"))
+        {
             out.push(tail.to_string());
         }
     }
