@@ -8,7 +8,7 @@
 //! while the insertion is still ramping), random transition times and profiles. The runs are
 //! short (a few seconds at 1 kHz) so that the property test stays quick.
 
-#![allow(clippy::print_stdout)] // the ignored test prints the measured peaks for the README
+#![allow(clippy::print_stdout)] // the ignored test prints the measured peaks for docs/benchmarks.md
 
 use proptest::prelude::*;
 use sim::scenario::{default_scenario, Event, EventAction, ProfileSpec, Scenario, SwitchSpec};
@@ -186,7 +186,8 @@ fn a_kink_at_the_start_of_a_linear_ramp_is_not_a_jump() {
     );
 }
 
-/// The three behaviours of docs/method.md#time-varying-priorities on the paper's run itself, printed for the README:
+/// The three behaviours of docs/method.md#time-varying-priorities on the paper's run itself, printed for
+/// docs/benchmarks.md:
 /// `cargo test --release --test continuity -- --ignored --nocapture`.
 #[test]
 #[ignore = "prints the measured peaks of the default scenario"]

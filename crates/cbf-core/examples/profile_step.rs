@@ -12,7 +12,7 @@
 //!
 //! The argument is the number of steps (default 10000). Dividing the difference of two runs'
 //! totals by the difference of their step counts gives instructions per step without the set-up;
-//! the inclusive count of the backend's `solve` splits off the solver's share (the crate README
+//! the inclusive count of the backend's `solve` splits off the solver's share (docs/benchmarks.md
 //! lists the figures).
 
 // A command-line tool: it reports on stdout and stderr.

@@ -96,8 +96,8 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     }
 
     /// Whether [`Controller::step`] measures the wall time of its QP solve into
-    /// [`StepInfo::solve_time`] (default `false`: the two clock reads cost about 0.1 us per step,
-    /// measured here, a sixth of a warm solve; left off, `solve_time` is zero).
+    /// [`StepInfo::solve_time`] (default `false`: the two clock reads per step cost a noticeable
+    /// share of a warm solve; left off, `solve_time` is zero).
     pub fn time_solves(mut self, on: bool) -> Self {
         self.time_solves = on;
         self

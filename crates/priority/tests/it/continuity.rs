@@ -234,7 +234,7 @@ fn inert_insertion_has_no_effect_before_it_and_the_paper_form_has_one() {
 }
 
 /// Prints the three peaks for one fixed data set (7 inputs, smoothstep, 1 s swap, 1 kHz) for the
-/// README: `cargo test -p priority --test it continuity:: -- --ignored --nocapture`.
+/// crate README and docs/method.md#continuity: `cargo test -p priority --test it continuity:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn print_measured_peaks() {

@@ -455,7 +455,7 @@ pub struct RunRow {
 }
 
 impl RunRow {
-    /// The column names of the row, in order (see crates/sim/README.md).
+    /// The column names of the row, in order (docs/cli.md#cbf-sweep).
     pub fn header(&self) -> Vec<String> {
         let f = &self.figures;
         let mut h: Vec<String> = vec!["run".into(), "seed".into(), "switch".into()];

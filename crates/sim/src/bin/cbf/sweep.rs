@@ -19,7 +19,7 @@ use std::time::Instant;
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// Scenario file (TOML); without it the embedded default `paper-fig3`. Its `[sweep]` table
-    /// says what is drawn (crates/sim/README.md).
+    /// says what is drawn (docs/scenarios.md#sweep).
     #[arg(conflicts_with = "merge")]
     scenario: Option<PathBuf>,
     /// Run the embedded scenario NAME (see `cbf run --list`).
