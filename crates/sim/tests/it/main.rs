@@ -14,5 +14,6 @@ mod chatter;
 mod cli_qp_kin;
 mod cli_run;
 mod closed_loop;
+mod deep_stack;
 mod no_alloc;
 mod scenario_variants;

@@ -58,3 +58,42 @@ fn sixteen_levels_solve_on_both_backends_and_keep_their_order() {
         assert!((a - b).abs() < 1e-4, "{a} vs {b}");
     }
 }
+
+/// Six position tasks with targets on a 10 cm circle, all inserted at t = 0 on levels of their
+/// own (chain ratio at the bound): during the insertion, the rows grow with `rho(t)` by orders
+/// of magnitude, and Clarabel updated in place once stalled at 0.581 s on a QP a fresh solver
+/// solves. Every QP of the first 0.6 s is solved.
+#[test]
+fn clarabel_solves_every_qp_of_an_insertion_of_six_conflicting_tasks() {
+    let mut text = String::from(
+        "dt = 0.001\nduration = 0.6\nl = 1000.0\nkappa = 30.0\n\
+         [robot]\nbuiltin = \"panda\"\n\
+         q0 = [0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483]\n\
+         [[tasks]]\nname = \"limits\"\nkind = \"joint_limits\"\ngain = 1.0\nalpha = 5.0\n",
+    );
+    for i in 0..6 {
+        let angle = std::f64::consts::TAU * f64::from(i) / 6.0;
+        let (x, y) = (0.4 + 0.1 * angle.cos(), 0.1 * angle.sin());
+        text.push_str(&format!(
+            "[[tasks]]\nname = \"p{i}\"\nkind = \"ee_position\"\ngain = 1.0\nalpha = 1.0\n\
+             target = [{x}, {y}, 0.5]\n"
+        ));
+    }
+    for i in 0..6 {
+        text.push_str(&format!(
+            "[[events]]\nt = 0.0\nkind = \"insert\"\ntask = \"p{i}\"\n"
+        ));
+    }
+    let scenario = Scenario::from_toml(&text, "six", ".".into(), "six").expect("valid");
+    let options = RunOptions {
+        backend: Some("clarabel".to_owned()),
+        ..RunOptions::default()
+    };
+    let run = run_scenario(&scenario, &options, &mut NoObserver).expect("it runs");
+    assert_eq!(run.summary.priority.levels, 6);
+    assert_eq!(
+        run.summary.non_optimal_steps, 0,
+        "{:?}",
+        run.summary.first_fallback
+    );
+}
