@@ -50,9 +50,13 @@
 //! `sqrt(f_j) delta_j / kappa` only, which keeps the higher task of a conflict accurate. The
 //! target of `f_i` is continuous in `rho`, `K` and the directions of the rows (not where a row
 //! vanishes, as a tracking task's does on its target: its direction is then undefined), and
-//! `f_i` follows it Lipschitz in time, so the QP's solution stays continuous in time; the safety rows stay hard and `K` is untouched, so the QP stays feasible. Two
-//! soft rows take a closed form; more take a fixed number of projected Gauss-Seidel sweeps (a
-//! continuous map of the rows).
+//! `f_i` follows it Lipschitz in time, so the QP's solution stays continuous in time; the
+//! safety rows stay hard and `K` is untouched, so the QP stays feasible. Two soft rows take a
+//! closed form; more take projected Gauss-Seidel sweeps, eight from zero, then two from the
+//! row's coefficients of its last measure (fewer once no coefficient moves by more than `1e-6`):
+//! the projection is unique (the ridge), so a continuous function of the rows, and successive
+//! measures converge to it; the bounded rate of `f_i` keeps the command continuous whatever the
+//! measure's accuracy.
 //!
 //! `floor = 1` turns the rule off.
 
@@ -192,11 +196,18 @@ pub(crate) struct SoftRow {
     pub(crate) slack: usize,
 }
 
-/// Soft rows measured again per step once there are more (see [`ConflictState::update`]).
-pub(crate) const ROWS_PER_STEP: usize = 4;
-/// Sweeps of projected Gauss-Seidel in the cone projection (a fixed number, so that the result
-/// is a continuous function of the rows).
+/// Up to this many soft rows, every row is measured at every step.
+pub(crate) const ROWS_EVERY_STEP: usize = 4;
+/// With more soft rows, rows measured again per step, in turn (see [`ConflictState::update`]).
+pub(crate) const ROWS_PER_STEP: usize = 1;
+/// The most sweeps of projected Gauss-Seidel in one cone projection from zero.
 const SWEEPS: usize = 8;
+/// The most sweeps from the coefficients of the row's last measure.
+const WARM_SWEEPS: usize = 2;
+/// A projection stops at the sweep whose largest change of a coefficient is at most this (the
+/// coefficients multiply unit rows, so this is an accuracy of the measure of about the same
+/// size).
+const PGS_TOL: f64 = 1e-6;
 /// The ridge `w_0` on every cone coefficient: keeps the projection unique and continuous even
 /// when the other rows are themselves dependent.
 const RIDGE: f64 = 1e-3;
@@ -214,8 +225,13 @@ pub(crate) struct ConflictState {
     gram: Vec<f64>,
     /// Whether each soft row has a direction (scratch).
     live: Vec<bool>,
-    /// Cone coefficients (scratch).
-    mu: Vec<f64>,
+    /// `1 / |a_k|` per soft row (scratch).
+    inv_norm: Vec<f64>,
+    /// Per soft row `r`, the cone coefficients `mu` of its last measure (`R x R`, row `r`
+    /// holding `r`'s), the start of its next projection.
+    warm: Vec<f64>,
+    /// Whether `warm` holds coefficients of a measure since the last reset.
+    warm_valid: bool,
     /// `g + N mu` of the projection under way (scratch).
     lin: Vec<f64>,
     /// `1 / (1 + w_j)` per soft row (scratch).
@@ -241,6 +257,7 @@ impl ConflictState {
         self.cos.fill(0.0);
         self.with.fill(None);
         self.primed = false;
+        self.warm_valid = false;
     }
 
     pub(crate) fn new(n_soft: usize, n_soft_rows: usize) -> Self {
@@ -250,7 +267,9 @@ impl ConflictState {
             with: vec![None; n_soft],
             gram: vec![0.0; n_soft_rows * n_soft_rows],
             live: vec![false; n_soft_rows],
-            mu: vec![0.0; n_soft_rows],
+            inv_norm: vec![0.0; n_soft_rows],
+            warm: vec![0.0; n_soft_rows * n_soft_rows],
+            warm_valid: false,
             lin: vec![0.0; n_soft_rows],
             inv_diag: vec![0.0; n_soft_rows],
             ridge: vec![0.0; n_soft_rows],
@@ -277,13 +296,17 @@ impl ConflictState {
     /// row it is `1 - cos^2` if the rows are antiparallel (`cos < 0`), 1 if not. The task's
     /// measure is `c_i = max over its rows of rho_i (1 - d_r^2)`.
     ///
-    /// With `every_row` false and more than [`ROWS_PER_STEP`] soft rows, only one of
+    /// With `every_row` false and more than [`ROWS_EVERY_STEP`] soft rows, only one of
     /// `ceil(R / ROWS_PER_STEP)` interleaved groups of rows (`r = phase, phase + stride, ..`) is
     /// measured again, in turn, and the others keep their last measure: each row's is then at
-    /// most `stride - 1` steps old, and a step's cost stays even (the rows of deep and shallow
-    /// tasks mix in each group). The factors follow their targets at a bounded rate
-    /// ([`ConflictDamping::follow`]), so a target held for a few steps still gives factors
-    /// Lipschitz in time.
+    /// most `stride - 1` steps old (15 for 16 rows), and a step's cost stays even. The factors
+    /// follow their targets at a bounded rate ([`ConflictDamping::follow`]: at the recommended
+    /// 50 /s, 184 ms from `f = 1` to the floor), so a target held for a few steps still gives
+    /// factors Lipschitz in time, and one up to 15 ms old delays their response by less than a
+    /// tenth of its length.
+    ///
+    /// A measured row costs the cosines among its candidates only (the part of the Gram matrix
+    /// its projection reads), and its projection starts from its last coefficients.
     pub(crate) fn update(
         &mut self,
         rows: &[SoftRow],
@@ -310,12 +333,10 @@ impl ConflictState {
         let mut first_live_task = None;
         let mut two_tasks = false;
         for k in 0..n {
-            let live = rho[rows[k].slack] > 0.0 && {
-                let nk = dot(row(rows[k].row), row(rows[k].row));
-                self.gram[k * n + k] = nk;
-                nk > f64::MIN_POSITIVE
-            };
+            let norm2 = dot(row(rows[k].row), row(rows[k].row));
+            let live = rho[rows[k].slack] > 0.0 && norm2 > f64::MIN_POSITIVE;
             self.live[k] = live;
+            self.inv_norm[k] = norm2;
             if live {
                 let slack = rows[k].slack;
                 two_tasks |= first_live_task.is_some_and(|first| first != slack);
@@ -324,35 +345,14 @@ impl ConflictState {
         }
         if !two_tasks {
             self.primed = false;
+            self.warm_valid = false;
             return;
         }
-        // 1 / |a_k| per live row (in `mu`, free until the projections), so that an angle costs a
-        // dot product and two multiplications.
-        for k in 0..n {
-            self.mu[k] = if self.live[k] {
-                1.0 / self.gram[k * n + k].sqrt()
-            } else {
-                0.0
-            };
+        // 1 / |a_k| per live row, so that an angle costs a dot product and two products.
+        for (inv_norm, &live) in self.inv_norm[..n].iter_mut().zip(&self.live) {
+            *inv_norm = if live { 1.0 / inv_norm.sqrt() } else { 0.0 };
         }
-        for k in 0..n {
-            for l in k + 1..n {
-                // Rows of one task need their angle too: they may both be candidates in the
-                // cone of another task's row.
-                let c = if self.live[k] && self.live[l] {
-                    let g = dot(row(rows[k].row), row(rows[l].row));
-                    (g * self.mu[k] * self.mu[l]).clamp(-1.0, 1.0)
-                } else {
-                    0.0
-                };
-                self.gram[k * n + l] = c;
-                self.gram[l * n + k] = c;
-            }
-        }
-        for k in 0..n {
-            self.gram[k * n + k] = 1.0;
-        }
-        let stride = if every_row || !self.primed {
+        let stride = if every_row || !self.primed || n <= ROWS_EVERY_STEP {
             1
         } else {
             n.div_ceil(ROWS_PER_STEP)
@@ -360,15 +360,22 @@ impl ConflictState {
         let phase = if stride == 1 { 0 } else { self.phase % stride };
         self.phase = (phase + 1) % stride.max(1);
         self.primed = true;
+        // The cosine of rows k and l (both live), into the Gram matrix of unit rows.
+        let cosine = |k: usize, l: usize, inv_norm: &[f64]| {
+            let g = dot(row(rows[k].row), row(rows[l].row));
+            (g * inv_norm[k] * inv_norm[l]).clamp(-1.0, 1.0)
+        };
         for r in (phase..n).step_by(stride) {
             let own = rows[r].slack;
             (self.row_measure[r], self.row_with[r], self.row_cos[r]) = (0.0, None, 0.0);
             if !self.live[r] {
+                self.warm[r * n..(r + 1) * n].fill(0.0);
                 continue;
             }
-            // The live rows of the tasks not below this one, each with its ridge. If none is at
-            // an obtuse angle (every g_j >= 0), mu = 0 is optimal (every term of the objective
-            // is >= 0 for mu >= 0): measure 0.
+            // The live rows of the tasks not below this one, each with its ridge and its cosine
+            // with row r (the row r of the Gram matrix). If none is at an obtuse angle (every
+            // g_j >= 0), mu = 0 is optimal (every term of the objective is >= 0 for mu >= 0):
+            // measure 0.
             self.cand.clear();
             let mut obtuse = false;
             for (j, rj) in rows.iter().enumerate() {
@@ -377,48 +384,89 @@ impl ConflictState {
                     self.cand.push(j);
                     self.ridge[j] = ridge(degree);
                     self.inv_diag[j] = 1.0 / (1.0 + self.ridge[j]);
-                    obtuse |= self.gram[r * n + j] < 0.0;
+                    let g = cosine(r, j, &self.inv_norm);
+                    self.gram[r * n + j] = g;
+                    obtuse |= g < 0.0;
                 }
             }
             if !obtuse {
+                self.warm[r * n..(r + 1) * n].fill(0.0);
                 continue;
             }
-            // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g, g_j = n_r . n_j, from mu = 0,
+            // The Gram matrix among the candidates, the only part the projection reads (rows
+            // of one task need their angle too: both may be in the cone of another task's row).
+            for (ci, &j) in self.cand.iter().enumerate() {
+                self.gram[j * n + j] = 1.0;
+                for &l in &self.cand[ci + 1..] {
+                    let c = cosine(j, l, &self.inv_norm);
+                    self.gram[j * n + l] = c;
+                    self.gram[l * n + j] = c;
+                }
+            }
+            // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g, g_j = n_r . n_j, from the
+            // row's coefficients of its last measure (zero for rows no longer candidates),
             // keeping `lin = g + N mu` (N the Gram matrix of unit rows, unit diagonal) up to
-            // date: a coordinate that does not move costs O(1), one that moves one axpy.
-            self.mu.fill(0.0);
-            self.lin.copy_from_slice(&self.gram[r * n..(r + 1) * n]);
-            let mut value = 0.0; // |n_r + N mu|^2 + mu' W mu - 1
-            for _ in 0..SWEEPS {
-                let mut changed = false;
-                for &j in &self.cand {
-                    let old = self.mu[j];
-                    // The gradient without mu_j's own term: g_j + sum_{k != j} N_jk mu_k.
-                    let grad = self.lin[j] - old;
-                    let d = 1.0 + self.ridge[j];
-                    let new = (-grad * self.inv_diag[j]).max(0.0);
-                    if new != old {
-                        // Change of the objective when mu_j goes from old to new.
-                        value += d * (new * new - old * old) + 2.0 * grad * (new - old);
-                        self.mu[j] = new;
-                        let step = new - old;
-                        for (l, &g) in self.lin.iter_mut().zip(&self.gram[j * n..(j + 1) * n]) {
-                            *l += step * g;
-                        }
-                        changed = true;
+            // date on the candidates, the only entries read: a coordinate that does not move
+            // costs O(1), one that moves one gather-axpy over the candidates.
+            let warm_row = &mut self.warm[r * n..(r + 1) * n];
+            if !self.warm_valid {
+                warm_row.fill(0.0);
+            }
+            for &j in &self.cand {
+                self.lin[j] = self.gram[r * n + j];
+            }
+            for &j in &self.cand {
+                let start = warm_row[j];
+                if start > 0.0 {
+                    for &l in &self.cand {
+                        self.lin[l] += start * self.gram[j * n + l];
                     }
                 }
-                // A sweep that changes nothing is a fixed point: the next ones would too.
-                if !changed || self.cand.len() == 1 {
+            }
+            // Rows that left the candidates keep no coefficient.
+            let mut warm = false;
+            for (j, m) in warm_row.iter_mut().enumerate() {
+                if *m != 0.0 && !self.cand.contains(&j) {
+                    *m = 0.0;
+                }
+                warm |= *m != 0.0;
+            }
+            // From the last coefficients a few sweeps follow the projection as the rows move
+            // (each measure goes on converging from the last); from zero, the full count.
+            let sweeps = if warm { WARM_SWEEPS } else { SWEEPS };
+            for _ in 0..sweeps {
+                let mut largest_move = 0.0_f64;
+                for &j in &self.cand {
+                    let old = warm_row[j];
+                    // The gradient without mu_j's own term: g_j + sum_{k != j} N_jk mu_k.
+                    let grad = self.lin[j] - old;
+                    let new = (-grad * self.inv_diag[j]).max(0.0);
+                    if new != old {
+                        warm_row[j] = new;
+                        let step = new - old;
+                        largest_move = largest_move.max(step.abs());
+                        for &l in &self.cand {
+                            self.lin[l] += step * self.gram[j * n + l];
+                        }
+                    }
+                }
+                // Converged (or a fixed point: the next sweeps would change nothing).
+                if largest_move <= PGS_TOL || self.cand.len() == 1 {
                     break;
                 }
+            }
+            // The objective |n_r + N mu|^2 + mu' W mu - 1 = mu' lin + g' mu + mu' W mu.
+            let mut value = 0.0;
+            for &j in &self.cand {
+                let m = warm_row[j];
+                value += m * (self.lin[j] + self.gram[r * n + j] + self.ridge[j] * m);
             }
             self.row_measure[r] = rho[own].clamp(0.0, 1.0) * (-value).clamp(0.0, 1.0);
             // The main partner: the row with the largest coefficient.
             let (mut best, mut best_mu) = (None, 0.0);
             for &j in &self.cand {
-                if self.mu[j] > best_mu {
-                    (best, best_mu) = (Some(j), self.mu[j]);
+                if self.warm[r * n + j] > best_mu {
+                    (best, best_mu) = (Some(j), self.warm[r * n + j]);
                 }
             }
             if let Some(j) = best {
@@ -426,6 +474,7 @@ impl ConflictState {
                 self.row_cos[r] = self.gram[r * n + j];
             }
         }
+        self.warm_valid = true;
         // Each task: its strongest row (the first of equal ones, in row order).
         for (k, row) in rows.iter().enumerate() {
             let own = row.slack;

@@ -877,8 +877,8 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     /// Measures the conflicts of the last step's soft rows now, for [`TaskReport::conflict`],
     /// with the conflict damping off ([`ConflictDamping::off`]): the same diagnostics as the
     /// rule computes, on request, at the cost of one conflict pass over every row. With the rule
-    /// on, the step measures them itself (with more than four soft rows, a quarter of them per
-    /// step in turn) and this does nothing. Changes nothing of the command or of the next step.
+    /// on, the step measures them itself (with more than four soft rows, one of them per step,
+    /// in turn) and this does nothing. Changes nothing of the command or of the next step.
     pub fn measure_conflicts(&mut self) {
         if self.n_soft < 2 || !self.damping.is_off() {
             return;

@@ -14,7 +14,9 @@
 //!   camera plane is an [`EvalError::Kinematics`] error at step time.
 //! * [`joint_limits`]: the joint-limit task from the chain's URDF limits.
 
-use nalgebra::Point3;
+use std::cell::RefCell;
+
+use nalgebra::{Point3, Vector3};
 use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
 use crate::class_k::ClassK;
@@ -29,16 +31,34 @@ pub struct RobotSystem {
     chain: SerialChain,
     cache: KinematicsCache,
     prepared: bool,
+    /// The last frame origin and position Jacobian asked of this step's cache: tasks on one
+    /// frame (several position targets of the flange) share one evaluation.
+    position: RefCell<PositionMemo>,
+}
+
+/// A frame's origin (base frame, m) and position Jacobian rows (row-major 3 x n) at the
+/// prepared configuration; `frame` is `None` when nothing is held for it.
+#[derive(Debug, Clone)]
+struct PositionMemo {
+    frame: Option<Frame>,
+    origin: Vector3<f64>,
+    rows: Vec<f64>,
 }
 
 impl RobotSystem {
     /// The velocity-resolved system of `chain` (allocates its cache).
     pub fn new(chain: SerialChain) -> Self {
         let cache = KinematicsCache::new(&chain);
+        let position = RefCell::new(PositionMemo {
+            frame: None,
+            origin: Vector3::zeros(),
+            rows: vec![0.0; 3 * chain.dof()],
+        });
         Self {
             chain,
             cache,
             prepared: false,
+            position,
         }
     }
 
@@ -71,6 +91,29 @@ impl RobotSystem {
             Err(EvalError::NotPrepared)
         }
     }
+
+    /// The origin of `frame` (base frame, m) and its position Jacobian rows into `rows`
+    /// (row-major 3 x n) at the prepared configuration, as
+    /// [`KinematicsCache::position_jacobian`]; the second and later asks for one frame in a step
+    /// copy the first one's result.
+    fn position_jacobian(
+        &self,
+        frame: &Frame,
+        rows: &mut [f64],
+    ) -> Result<Vector3<f64>, EvalError> {
+        let cache = self.kinematics()?;
+        let mut memo = self.position.borrow_mut();
+        if memo.frame.as_ref() == Some(frame) && memo.rows.len() == rows.len() {
+            rows.copy_from_slice(&memo.rows);
+            return Ok(memo.origin);
+        }
+        let origin = cache.position_jacobian(frame, rows)?;
+        if memo.rows.len() == rows.len() {
+            memo.rows.copy_from_slice(rows);
+            (memo.frame, memo.origin) = (Some(*frame), origin);
+        }
+        Ok(origin)
+    }
 }
 
 impl ControlAffine for RobotSystem {
@@ -85,6 +128,7 @@ impl ControlAffine for RobotSystem {
     }
     fn prepare(&mut self, x: &[f64]) -> Result<(), EvalError> {
         self.prepared = false;
+        self.position.get_mut().frame = None;
         self.chain.forward(x, &mut self.cache)?;
         self.prepared = true;
         Ok(())
@@ -143,9 +187,7 @@ impl Output<RobotSystem> for FramePosition {
         jacobian: &mut [f64],
     ) -> Result<(), EvalError> {
         // The linear rows of the geometric Jacobian, written row-major by robot-kin.
-        let origin = system
-            .kinematics()?
-            .position_jacobian(&self.frame, jacobian)?;
+        let origin = system.position_jacobian(&self.frame, jacobian)?;
         sigma.copy_from_slice(origin.as_slice());
         Ok(())
     }

@@ -8,8 +8,9 @@ use nalgebra::IsometryMatrix3;
 /// [`SerialChain::tip_frame`](crate::SerialChain::tip_frame).
 ///
 /// It is cheap to copy and is queried on a [`KinematicsCache`](crate::KinematicsCache) of the
-/// same chain: its pose, and the geometric Jacobian of its origin.
-#[derive(Debug, Clone, Copy)]
+/// same chain: its pose, and the geometric Jacobian of its origin. Two frames are equal when
+/// they ride on the same joint of the same chain with the same offset.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frame {
     chain: u64,
     /// The internal joint frame it rides on (`None`: the base).

@@ -86,6 +86,9 @@ pub(super) struct Constraints {
     norms: Vec<Option<RowNorm>>,
     /// Whether every entry of `norms` is known (entries never go back to `None`).
     all_normalised: bool,
+    /// Per row of `G`: whether it was bit-identical to its cached copy at the last sync (runs
+    /// of such rows are compared first as one block).
+    g_row_kept: Vec<bool>,
     list: Vec<Constraint>,
     /// Whether `list` was completely built from the current `norms` (a later build with known
     /// rows and the same pattern of infinite right-hand sides then only refreshes `rhs`).
@@ -118,6 +121,7 @@ impl Constraints {
             raw: vec![0.0; (m_ineq + m_eq) * n],
             norms: vec![None; m_ineq + m_eq],
             all_normalised: false,
+            g_row_kept: vec![false; m_ineq],
             list: Vec::with_capacity(m_ineq + m_eq + 2 * n),
             list_valid: false,
             epoch: 0,
@@ -147,11 +151,28 @@ impl Constraints {
             return Ok(());
         }
         let m_eq = qp.a.nrows();
-        for i in 0..qp.g.nrows() {
-            if !self.knows_row(m_eq + i, qp.g.row(i)) {
+        let (m_ineq, n) = (qp.g.nrows(), self.n);
+        // Rows up to `checked_to` are compared one by one (a run whose block differed).
+        let (mut i, mut checked_to) = (0, 0);
+        while i < m_ineq {
+            // A run of rows kept at the last sync (a controller's priority rows, which change
+            // only in transitions): one block comparison when it is kept again.
+            if i >= checked_to && self.all_normalised && self.g_row_kept[i] {
+                let end = (i..m_ineq).find(|&j| !self.g_row_kept[j]).unwrap_or(m_ineq);
+                let block = (m_eq + i) * n..(m_eq + end) * n;
+                if bits_equal(&self.raw[block], &g[i * n..end * n]) {
+                    i = end;
+                    continue;
+                }
+                checked_to = end;
+            }
+            let kept = self.knows_row(m_eq + i, qp.g.row(i));
+            if !kept {
                 let id = self.ineq_id[i];
                 self.renormalise_row(m_eq + i, qp.g.row(i), -1.0, ("G", i), id)?;
             }
+            self.g_row_kept[i] = kept;
+            i += 1;
         }
         for i in 0..m_eq {
             if !self.knows_row(i, qp.a.row(i)) {

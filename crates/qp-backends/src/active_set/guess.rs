@@ -44,6 +44,9 @@ pub(super) struct GuessCheck {
     x_dir: Vec<f64>,
     /// Cholesky factor `C` of `V'V = C C'`, row-major lower triangle (row stride `n`).
     gram: Vec<f64>,
+    /// `1 / C_ii` per row of `gram`: the substitutions and the factor's own rows multiply by it,
+    /// so that no division lies on their chains of dependent operations.
+    inv_pivot: Vec<f64>,
     /// The rows (ids and stamps) whose columns of `v`, `x_dir` and rows of `gram` are valid, in
     /// order, for the Hessian of epoch `factor_hessian`.
     factor_ids: Vec<usize>,
@@ -74,6 +77,7 @@ impl GuessCheck {
             v: vec![0.0; n * n],
             x_dir: vec![0.0; n * n],
             gram: vec![0.0; n * n],
+            inv_pivot: vec![0.0; n],
             factor_ids: Vec::with_capacity(n),
             factor_stamps: Vec::with_capacity(n),
             factor_hessian: None,
@@ -117,7 +121,7 @@ impl GuessCheck {
             for (&c, &l) in row.iter().zip(lambda.iter()) {
                 s -= c * l;
             }
-            lambda.push(s / row[i]);
+            lambda.push(s * self.inv_pivot[i]);
         }
         // ... then back substitution with C'.
         for i in (0..k).rev() {
@@ -126,7 +130,7 @@ impl GuessCheck {
             for (m, &lm) in tail.iter().enumerate() {
                 s -= self.gram[(i + 1 + m) * n + i] * lm;
             }
-            head[i] = s / self.gram[i * n + i];
+            head[i] = s * self.inv_pivot[i];
         }
         // A non-finite multiplier fails here too (the caller relies on it).
         let acceptable = |(i, &l): (usize, &f64)| l.is_finite() && (i < n_eq || l >= -tol.dual);
@@ -190,9 +194,11 @@ impl GuessCheck {
                     if s.is_nan() || s <= GRAM_PIVOT_REL_TOL * diag {
                         return false;
                     }
-                    self.gram[i * n + i] = s.sqrt();
+                    let pivot = s.sqrt();
+                    self.gram[i * n + i] = pivot;
+                    self.inv_pivot[i] = 1.0 / pivot;
                 } else {
-                    self.gram[i * n + j] = s / self.gram[j * n + j];
+                    self.gram[i * n + j] = s * self.inv_pivot[j];
                 }
             }
             self.factor_ids.push(id);
