@@ -41,7 +41,7 @@
 //!
 //! with `|d ln f_i / dt| <= rate` (a weight that swings by a factor of 10,000 within a few
 //! steps would make the command swing as fast), and `floor` divided by `A_i`, how much the
-//! tasks below `i` make its slack dearer (`chain_gains`: relaxing `i` forces them to relax by
+//! tasks below `i` make its slack dearer (`ChainGains`: relaxing `i` forces them to relax by
 //! `kappa` times as much, so a mid-stack task needs a floor `1 + kappa^2` times lower for the
 //! same effect). The QP's slack variables are the scaled
 //! `sigma_i = sqrt(f_i) delta_i`, so its cost is `|u|_W^2 + l |sigma|^2` and `P` never changes;
@@ -584,48 +584,94 @@ pub(crate) fn priority_degrees(k: &[f64], n_soft: usize, above: &mut [f64]) {
     }
 }
 
-/// How much dearer the slack of each soft task is made by the tasks below it, into `gain`
-/// (`n_soft`): relaxing task `i` by `sigma_i` forces every task `j` that a row of `K` puts below
-/// it to relax by `r_ij sigma_i`, `r_ij = K_ri / |K_rj|` (`kappa` at rest), and so on down the
-/// stack, so the cost of `sigma_i` is `l A_i sigma_i^2` with `A_i = 1 + sum_j r_ij^2 A_j`. The
-/// ratios are capped at `1e3` (a row whose lower entry passes through 0) and `A` at `1e12`;
-/// `scratch` holds `n_soft` values. `ln_gain` receives `ln A_i`.
-pub(crate) fn chain_gains(k: &[f64], n_soft: usize, scratch: &mut [f64], ln_gain: &mut [f64]) {
-    // A_i in ln_gain first, its logarithm at the end.
-    let gain = ln_gain;
-    gain.fill(1.0);
-    if n_soft == 0 {
-        return;
+/// How much dearer the slack of each soft task is made by the tasks below it: relaxing task `i`
+/// by `sigma_i` forces every task `j` that a row of `K` puts below it to relax by `r_ij sigma_i`,
+/// `r_ij = K_ri / |K_rj|` (`kappa` at rest), and so on down the stack, so the cost of `sigma_i`
+/// is `l A_i sigma_i^2` with `A_i = 1 + sum_j r_ij^2 A_j`. The ratios are capped at `1e3` (a row
+/// whose lower entry passes through 0) and `A` at `1e12`.
+///
+/// The links `(i, j, r_ij^2)` of `K` are gathered once per call (a pairwise row has one), then
+/// the fixed point is found by passes over them (a chain of `L` levels settles after `L`
+/// passes): `O(rows n + L links)`, not `O(L rows n^2)`.
+#[derive(Debug, Clone)]
+pub(crate) struct ChainGains {
+    /// `A` of the pass under way.
+    next: Vec<f64>,
+    /// `(i, j, r_ij^2)` per link of `K` (capacity fixed at construction: no allocation).
+    links: Vec<(usize, usize, f64)>,
+}
+
+impl ChainGains {
+    /// Scratch for `n_soft` slacks and `K` of `n_k` rows: room for `n_soft` links per row (a
+    /// pairwise row has one; a denser `K` beyond it takes the passes over its rows instead).
+    pub(crate) fn new(n_soft: usize, n_k: usize) -> Self {
+        Self {
+            next: vec![1.0; n_soft],
+            links: Vec::with_capacity(n_k * n_soft),
+        }
     }
-    for _ in 0..n_soft {
-        scratch.fill(1.0);
-        for row in k.chunks_exact(n_soft) {
+
+    /// `ln A_i` of `K` (`n_k x n_soft`, row-major) into `ln_gain` (`n_soft`).
+    pub(crate) fn compute(&mut self, k: &[f64], n_soft: usize, ln_gain: &mut [f64]) {
+        // A_i in ln_gain first, its logarithm at the end.
+        let gain = ln_gain;
+        gain.fill(1.0);
+        if n_soft == 0 {
+            return;
+        }
+        let ratio2 = |ki: f64, kj: f64| {
+            let r = (ki / (-kj).max(ki * 1e-3)).min(1e3);
+            r * r
+        };
+        self.links.clear();
+        let mut gathered = true;
+        'rows: for row in k.chunks_exact(n_soft) {
             for (i, &ki) in row.iter().enumerate() {
                 if ki <= 0.0 {
                     continue;
                 }
                 for (j, &kj) in row.iter().enumerate() {
                     if j != i && kj < 0.0 {
-                        let r = (ki / (-kj).max(ki * 1e-3)).min(1e3);
-                        scratch[i] += r * r * gain[j];
+                        if self.links.len() == self.links.capacity() {
+                            gathered = false;
+                            break 'rows;
+                        }
+                        self.links.push((i, j, ratio2(ki, kj)));
                     }
                 }
             }
         }
-        let mut changed = false;
-        for (g, &s) in gain.iter_mut().zip(scratch.iter()) {
-            let next = s.min(1e12);
-            changed |= next != *g;
-            *g = next;
+        for _ in 0..n_soft {
+            self.next.fill(1.0);
+            if gathered {
+                for &(i, j, r2) in &self.links {
+                    self.next[i] += r2 * gain[j];
+                }
+            } else {
+                for row in k.chunks_exact(n_soft) {
+                    for (i, &ki) in row.iter().enumerate().filter(|(_, &ki)| ki > 0.0) {
+                        for (j, &kj) in row.iter().enumerate() {
+                            if j != i && kj < 0.0 {
+                                self.next[i] += ratio2(ki, kj) * gain[j];
+                            }
+                        }
+                    }
+                }
+            }
+            let mut changed = false;
+            for (g, &s) in gain.iter_mut().zip(self.next.iter()) {
+                let next = s.min(1e12);
+                changed |= next != *g;
+                *g = next;
+            }
+            // A fixed point: the remaining passes would write the same values.
+            if !changed {
+                break;
+            }
         }
-        // A fixed point: the remaining passes would write the same values (a chain of L levels
-        // settles after L passes).
-        if !changed {
-            break;
+        for g in gain.iter_mut() {
+            *g = g.ln();
         }
-    }
-    for g in gain.iter_mut() {
-        *g = g.ln();
     }
 }
 
@@ -788,19 +834,22 @@ mod tests {
 
     /// The chain gains: a chain of three levels at rest costs `1 + kappa^2 (1 + kappa^2)` for
     /// the top slack, `1 + kappa^2` for the middle one and 1 for the bottom one; a pair half-way
-    /// through a rotation (first entry 0) binds nothing and costs nothing more.
+    /// through a rotation (first entry 0) binds nothing and costs nothing more. The passes over
+    /// the rows (no room for the links) give the same values.
     #[test]
     fn chain_gains_follow_the_rows_of_k() {
         let kappa: f64 = 30.0;
         let k = [1.0, -1.0 / kappa, 0.0, 0.0, 1.0, -1.0 / kappa];
-        let (mut scratch, mut ln_gain) = ([0.0; 3], [0.0; 3]);
-        chain_gains(&k, 3, &mut scratch, &mut ln_gain);
         let k2 = kappa * kappa;
-        for (got, want) in ln_gain.iter().zip([1.0 + k2 * (1.0 + k2), 1.0 + k2, 1.0]) {
-            assert!((got - want.ln()).abs() < 1e-12, "{ln_gain:?}");
+        for room in [2, 0] {
+            let mut ln_gain = [0.0; 3];
+            ChainGains::new(3, room).compute(&k, 3, &mut ln_gain);
+            for (got, want) in ln_gain.iter().zip([1.0 + k2 * (1.0 + k2), 1.0 + k2, 1.0]) {
+                assert!((got - want.ln()).abs() < 1e-12, "{room}: {ln_gain:?}");
+            }
         }
-        let (mut scratch, mut ln_gain) = ([0.0; 2], [0.0; 2]);
-        chain_gains(&[0.0, -1.0], 2, &mut scratch, &mut ln_gain);
+        let mut ln_gain = [0.0; 2];
+        ChainGains::new(2, 1).compute(&[0.0, -1.0], 2, &mut ln_gain);
         assert_eq!(ln_gain, [0.0, 0.0]);
     }
 

@@ -9,7 +9,7 @@ use qp_backends::{QpDims, QpError, QpRef, QpSolution, QpSolver, QpStatus, RowMaj
 
 use crate::class_k::ClassK;
 use crate::conflict::{
-    chain_gains, priority_degrees, Conflict, ConflictDamping, ConflictState, SoftRow,
+    priority_degrees, ChainGains, Conflict, ConflictDamping, ConflictState, SoftRow,
 };
 use crate::error::{
     all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
@@ -292,7 +292,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             above: vec![0.0; n_soft * n_soft],
             ln_chain_gain: vec![0.0; n_soft],
             ln_factor: vec![0.0; n_soft],
-            chain_scratch: vec![1.0; n_soft],
+            chain_gains: ChainGains::new(n_soft, n_k),
             slack_columns_stale: false,
             damping_time: None,
             soft_rows,
@@ -422,12 +422,12 @@ pub struct Controller<S, Q, P> {
     /// while the rule is on).
     above: Vec<f64>,
     /// `ln A_i`, how much the tasks below each soft task make its slack dearer (see
-    /// `chain_gains`).
+    /// `ChainGains`).
     ln_chain_gain: Vec<f64>,
     /// `ln f_i` per slack.
     ln_factor: Vec<f64>,
-    /// Scratch of `chain_gains`.
-    chain_scratch: Vec<f64>,
+    /// Scratch of the chain gains.
+    chain_gains: ChainGains,
     /// Whether the slack columns of `G` must be written again (the scales changed).
     slack_columns_stale: bool,
     /// The latest time the factors were updated at.
@@ -642,12 +642,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         self.k_rows_stale = true;
         if !self.damping.is_off() && self.n_soft >= 2 {
             priority_degrees(&self.k, self.n_soft, &mut self.above);
-            chain_gains(
-                &self.k,
-                self.n_soft,
-                &mut self.chain_scratch,
-                &mut self.ln_chain_gain,
-            );
+            (self.chain_gains).compute(&self.k, self.n_soft, &mut self.ln_chain_gain);
         }
         self.steady = self.prioritization.steady_span(t);
         Ok(())
