@@ -10,8 +10,8 @@ use crate::scenario::{
 use crate::simulate::RunOptions;
 use cbf_core::robot::{joint_limits, FramePosition, PointFeature, RobotSystem};
 use cbf_core::{
-    Barrier, CbfTask, ClassK, Controller, ControllerBuilder, HqpController, StepError, StepInfo,
-    Tracking,
+    Barrier, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget, HqpController, StepError,
+    StepInfo, Tracking,
 };
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3};
 use priority::{
@@ -245,6 +245,48 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
         ));
     }
     let limits = command_limits(scenario, &chain)?;
+    let (builder, backend) =
+        controller_builder(scenario, &chain, Some(&scenario.q0), options, false)?;
+    let switch = options.switch.unwrap_or(scenario.switch);
+    let insertion = options.insertion.unwrap_or(scenario.insertion);
+
+    let schedule = schedule(scenario, switch, insertion)?;
+    let settings = AnySettings::for_backend(backend);
+    // Warm starts on (the builder's default): the controller uses them when the backend can
+    // (the active-set method); an interior-point method starts afresh anyway.
+    let controller = builder
+        .build::<AnySolver, _>(schedule, settings)
+        .map_err(|e| scenario.error("tasks", Problem::Controller(e)))?;
+    Ok(Built {
+        controller,
+        hierarchy: None,
+        backend: backend.name(),
+        switch: switch_word(switch),
+        insertion: insertion_word(insertion),
+        panda: scenario.robot == RobotSource::Panda,
+        limits,
+    })
+}
+
+/// The tasks of `scenario` on `chain`, in scenario order, in a [`ControllerBuilder`] with the
+/// scenario's slack weight and conflict damping, and the backend that `options` or the scenario
+/// names: what [`build`] turns into a controller with the scenario's schedule, for a caller that
+/// brings a prioritization of its own (a `priority::LiveSchedule` fed events while it runs). The
+/// checks and error messages are those of [`build`]: a visual task's point must be in front of
+/// its camera at `check_q` (`None`: not checked). With `settable_targets`, every constant target is a
+/// [`cbf_core::FixedTarget`], which `Controller::set_target` can change between steps (the
+/// scenario's own runs keep theirs as read).
+///
+/// # Errors
+/// A [`ScenarioError`] naming the field, as [`build`].
+pub fn controller_builder(
+    scenario: &Scenario,
+    chain: &SerialChain,
+    check_q: Option<&[f64]>,
+    options: &RunOptions,
+    settable_targets: bool,
+) -> Result<(ControllerBuilder<RobotSystem>, Backend), ScenarioError> {
+    let n = chain.dof();
     let backend_name = options
         .backend
         .as_deref()
@@ -264,13 +306,12 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
             },
         )
     })?;
-    let switch = options.switch.unwrap_or(scenario.switch);
-    let insertion = options.insertion.unwrap_or(scenario.insertion);
-
-    let mut cache = KinematicsCache::new(&chain);
-    chain
-        .forward(&scenario.q0, &mut cache)
-        .map_err(|e| scenario.error("robot.q0", Problem::Kinematics(e)))?;
+    let mut cache = KinematicsCache::new(chain);
+    if let Some(q) = check_q {
+        chain
+            .forward(q, &mut cache)
+            .map_err(|e| scenario.error("robot.q0", Problem::Kinematics(e)))?;
+    }
     let system = RobotSystem::new(chain.clone());
     let mut builder = ControllerBuilder::new(system)
         .slack_weight(scenario.l)
@@ -282,7 +323,7 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
         let gamma = ClassK::linear(task.alpha).map_err(|e| bad("alpha", e))?;
         builder = match &task.kind {
             TaskParams::JointLimits => {
-                let limits = joint_limits(&chain, task.gain, gamma).map_err(|e| bad("gain", e))?;
+                let limits = joint_limits(chain, task.gain, gamma).map_err(|e| bad("gain", e))?;
                 builder.task(&task.name, limits)
             }
             TaskParams::JointPosture { target } => {
@@ -295,15 +336,21 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
                         },
                     ));
                 }
-                let barrier =
-                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", e))?;
+                let barrier = Tracking::new(
+                    task.gain,
+                    task_target(target, settable_targets).map_err(|e| bad("target", e))?,
+                )
+                .map_err(|e| bad("target", e))?;
                 let output = cbf_core::StateSelection::new((0..n).collect::<Vec<_>>());
                 builder.task(&task.name, criticality(task.safety, output, barrier, gamma))
             }
             TaskParams::EePosition { target, offset } => {
-                let frame = point_on_tip(&chain, offset);
-                let barrier =
-                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", e))?;
+                let frame = point_on_tip(chain, offset);
+                let barrier = Tracking::new(
+                    task.gain,
+                    task_target(target, settable_targets).map_err(|e| bad("target", e))?,
+                )
+                .map_err(|e| bad("target", e))?;
                 builder.task(
                     &task.name,
                     criticality(task.safety, FramePosition::new(frame), barrier, gamma),
@@ -314,7 +361,7 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
                 radius,
                 offset,
             } => {
-                let frame = point_on_tip(&chain, offset);
+                let frame = point_on_tip(chain, offset);
                 let barrier = cbf_core::BallSet::new(center.to_vec(), *radius, task.gain)
                     .map_err(|e| bad("radius", e))?;
                 builder.task(
@@ -328,16 +375,21 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
                 point,
                 target,
             } => {
-                let camera = camera_on_tip(&chain, camera_xyz, camera_rpy);
+                let camera = camera_on_tip(chain, camera_xyz, camera_rpy);
                 let world = Point3::new(point[0], point[1], point[2]);
-                camera.project(&cache, &world).map_err(|e| match e {
-                    robot_kin::KinError::PointNotInFront { depth } => {
-                        scenario.error(field("point"), Problem::BehindCamera { depth })
-                    }
-                    other => scenario.error(field("point"), Problem::Kinematics(other)),
-                })?;
-                let barrier =
-                    Tracking::new(task.gain, target.clone()).map_err(|e| bad("target", e))?;
+                if check_q.is_some() {
+                    camera.project(&cache, &world).map_err(|e| match e {
+                        robot_kin::KinError::PointNotInFront { depth } => {
+                            scenario.error(field("point"), Problem::BehindCamera { depth })
+                        }
+                        other => scenario.error(field("point"), Problem::Kinematics(other)),
+                    })?;
+                }
+                let barrier = Tracking::new(
+                    task.gain,
+                    task_target(target, settable_targets).map_err(|e| bad("target", e))?,
+                )
+                .map_err(|e| bad("target", e))?;
                 let feature = PointFeature::new(camera, *point).map_err(|e| bad("point", e))?;
                 builder.task(
                     &task.name,
@@ -346,22 +398,55 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
             }
         };
     }
-    let schedule = schedule(scenario, switch, insertion)?;
-    let settings = AnySettings::for_backend(backend);
-    // Warm starts on (the builder's default): the controller uses them when the backend can
-    // (the active-set method); an interior-point method starts afresh anyway.
-    let controller = builder
-        .build::<AnySolver, _>(schedule, settings)
-        .map_err(|e| scenario.error("tasks", Problem::Controller(e)))?;
-    Ok(Built {
-        controller,
-        hierarchy: None,
-        backend: backend.name(),
-        switch: switch_word(switch),
-        insertion: insertion_word(insertion),
-        panda: scenario.robot == RobotSource::Panda,
-        limits,
+    Ok((builder, backend))
+}
+
+/// The target of a tracking task: as the scenario has it, or settable (a constant only).
+fn task_target(target: &Target, settable: bool) -> Result<TaskTarget, cbf_core::ConfigError> {
+    Ok(match target {
+        Target::Constant(value) if settable => {
+            TaskTarget::Settable(FixedTarget::new(value.clone())?)
+        }
+        other => TaskTarget::Scenario(other.clone()),
     })
+}
+
+/// A tracking task's target: the scenario's, or one that can be set between steps.
+#[derive(Debug, Clone)]
+enum TaskTarget {
+    Scenario(Target),
+    Settable(FixedTarget),
+}
+
+impl cbf_core::Target for TaskTarget {
+    fn dim(&self) -> usize {
+        match self {
+            TaskTarget::Scenario(t) => cbf_core::Target::dim(t),
+            TaskTarget::Settable(t) => t.dim(),
+        }
+    }
+    fn at(&self, t: f64, position: &mut [f64], velocity: &mut [f64]) {
+        match self {
+            TaskTarget::Scenario(x) => cbf_core::Target::at(x, t, position, velocity),
+            TaskTarget::Settable(x) => x.at(t, position, velocity),
+        }
+    }
+    fn constant(&self) -> Option<&[f64]> {
+        match self {
+            TaskTarget::Scenario(t) => cbf_core::Target::constant(t),
+            TaskTarget::Settable(t) => t.constant(),
+        }
+    }
+    fn set(
+        &mut self,
+        position: &[f64],
+        velocity: Option<&[f64]>,
+    ) -> Result<(), cbf_core::SetTargetError> {
+        match self {
+            TaskTarget::Scenario(t) => cbf_core::Target::set(t, position, velocity),
+            TaskTarget::Settable(t) => t.set(position, velocity),
+        }
+    }
 }
 
 /// The controlled point of a position or keep-set task: `offset` (m) in the tip frame.
