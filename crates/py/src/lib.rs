@@ -882,7 +882,7 @@ fn run_scenario<'py>(
                 "timing" => options.timing = v.extract()?,
                 other => {
                     return Err(PyTypeError::new_err(format!(
-                        "run_scenario() got an unexpected keyword argument {other:?} \
+                        "run_scenario() got an unexpected keyword argument '{other}' \
                          (overrides: backend, switch, insertion, controller, timing)"
                     )))
                 }

@@ -83,14 +83,14 @@ class Task:
         return f"{self.kind}({self.name!r}, {keys})"
 
 
-def joint_limits(name: str, *, gain: float, alpha: float, safety: Optional[bool] = None) -> Task:
+def joint_limits(name: str, *, gain: float, alpha: float) -> Task:
     """The chain's joint limits: ``h_i = gain (q_i_max - q_i)(q_i - q_i_min)``, rad^2, one row
-    per joint; safety-critical unless ``safety=False``.
+    per joint; always safety-critical (every joint needs finite limits).
 
     ``gain`` > 0 scales ``h``; ``alpha`` > 0 (1/s) is the slope of the class-K function
     ``gamma(h) = alpha h`` of the row ``dh/dt >= -alpha h``.
     """
-    return Task("joint_limits", name, gain=gain, alpha=alpha, safety=safety)
+    return Task("joint_limits", name, gain=gain, alpha=alpha)
 
 
 def joint_posture(
