@@ -356,6 +356,11 @@ fn task_reports<P: priority::Prioritization>(
         .collect()
 }
 
+/// Whether `Controller.step` releases the GIL during the step. Measured with
+/// benches/python/step.py (docs/python.md#benchmark): releasing it cost about 0.06 us of a
+/// 1.5 us step and saves nothing in a single-threaded control loop, so the step holds it.
+const RELEASE_GIL: bool = false;
+
 /// What a controller runs.
 enum Inner {
     /// Tasks, a stack and events that can be pushed while it runs.
@@ -689,7 +694,7 @@ impl Controller {
         let n = self.n;
         let inner = &mut self.inner;
         with_vector(q, "q", n, |q| {
-            let result = match inner {
+            let mut run = move || match inner {
                 Inner::Live(c) => c.step(q, t),
                 Inner::Scenario(b) => {
                     if let Some(h) = &mut b.hierarchy {
@@ -698,6 +703,7 @@ impl Controller {
                     b.step(q, t)
                 }
             };
+            let result = if RELEASE_GIL { py.detach(run) } else { run() };
             result
                 .map(|_| ())
                 .map_err(|e| PyRuntimeError::new_err(format!("control step at t = {t} s: {e}")))
