@@ -130,10 +130,12 @@ def test_q_checks():
         c.step(np.where(np.arange(7) == 0, np.inf, q), 0.0)
     with pytest.raises(ValueError, match="q has 6 entries, expected 7"):
         c.step(q[:6], 0.0)
-    with pytest.raises(ValueError, match=r"shape \[1, 7\]"):
+    with pytest.raises(ValueError, match=r"q has shape \(1, 7\), expected \(7,\)"):
         c.step(q.reshape(1, 7), 0.0)
-    with pytest.raises(ValueError, match="shape"):
-        c.step(np.float64(1.0) * np.ones((7, 2)), 0.0)
+    with pytest.raises(ValueError, match=r"shape \(7, 2\)"):
+        c.step(np.ones((7, 2)), 0.0)
+    with pytest.raises(ValueError, match=r"shape \(\)"):
+        c.step(np.array(1.0), 0.0)
     with pytest.raises(TypeError, match="dtype"):
         c.step(q.astype(np.float32), 0.0)
     with pytest.raises(TypeError, match="dtype <i8|dtype int64|dtype"):

@@ -157,7 +157,8 @@ def test_trajectory_targets_and_task_objects():
     assert np.abs(u).max() > 0.0  # the posture is off the sine at t = 0.3 s
     # A generic Task with the keys of a scenario file, and a plain dict, are the same task.
     a = cs.Task("ee_position", "x", gain=1.0, alpha=1.0, target=[0.5, 0.0, 0.4])
-    b = {"name": "x", "kind": "ee_position", "gain": 1.0, "alpha": 1.0, "target": [0.5, 0.0, 0.4]}
+    b = {"name": "x", "kind": "ee_position", "gain": np.float64(1.0), "alpha": 1.0,
+         "target": np.array([0.5, 0.0, 0.4])}  # numpy values in a dict are read too
     ua = cs.Controller(cs.Robot.panda(), [a], [["x"]]).step(PANDA_Q0, 0.0)
     ub = cs.Controller(cs.Robot.panda(), [b], [["x"]]).step(PANDA_Q0, 0.0)
     assert np.array_equal(ua, ub)

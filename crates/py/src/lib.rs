@@ -73,8 +73,11 @@ fn with_vector<R>(
     if let Ok(array) = obj.cast::<PyUntypedArray>() {
         let shape = array.shape();
         if shape.len() != 1 {
+            let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+            let comma = if dims.len() == 1 { "," } else { "" };
             return Err(value_error(format!(
-                "{what} has shape {shape:?}, expected a 1-D array of {n} entries"
+                "{what} has shape ({}{comma}), expected ({n},)",
+                dims.join(", ")
             )));
         }
         return Err(PyTypeError::new_err(format!(
@@ -125,6 +128,10 @@ fn to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
     }
     if let Ok(d) = obj.cast::<PyDict>() {
         return Ok(toml::Value::Table(to_table(d)?));
+    }
+    if obj.is_instance_of::<PyUntypedArray>() || obj.hasattr("tolist")? {
+        // A numpy array or scalar: its Python value.
+        return to_toml(&obj.call_method0("tolist")?, key);
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = obj.extract()?;
