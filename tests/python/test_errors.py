@@ -114,6 +114,8 @@ def test_set_target_errors():
                            [["reach"]])
     with pytest.raises(ValueError, match="function of time"):
         moving.set_target("reach", [0.5, 0.0, 0.4])
+    with pytest.raises(ValueError, match="keeps the scenario's targets"):
+        cs.Controller.from_scenario().set_target("position", [0.7, -0.2, 0.35])
 
 
 # --- q, t and out: shape, dtype, contiguity, NaN -------------------------------------------

@@ -667,7 +667,8 @@ impl Controller {
     /// the default, paper-fig3), its robot and schedule included, for the caller to step.
     /// `q0`, `dt` and `steps` give the scenario's start configuration, period and number of
     /// steps: `u = step(q, k * dt)` then `q = q + dt * u` for k in range(steps) reproduces its
-    /// run (Euler integrator). Its schedule is the scenario's: push_event is refused.
+    /// run (Euler integrator). Its schedule and targets are the scenario's: push_event and
+    /// set_target are refused (build a Controller(robot, tasks, stack, ...) for those).
     #[staticmethod]
     #[pyo3(signature = (path=None, name=None))]
     fn from_scenario(path: Option<PathBuf>, name: Option<String>) -> PyResult<Self> {
@@ -786,13 +787,15 @@ impl Controller {
             Some(v) if !v.is_none() => Some(to_vec(v, "velocity")?),
             _ => None,
         };
-        let result = match &mut self.inner {
-            Inner::Live(c) => c.set_target(task, &position, velocity.as_deref()),
-            Inner::Scenario(b) => b
-                .controller
-                .set_target(task, &position, velocity.as_deref()),
-        };
-        result.map_err(value_error)
+        match &mut self.inner {
+            Inner::Live(c) => c
+                .set_target(task, &position, velocity.as_deref())
+                .map_err(value_error),
+            Inner::Scenario(_) => Err(value_error(
+                "a scenario's controller keeps the scenario's targets: build a \
+                 Controller(robot, tasks, stack, ...) to set them",
+            )),
+        }
     }
 
     /// Per task, after the latest step: a TaskReport (name, safety, h (one per row, the task's
