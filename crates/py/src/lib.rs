@@ -407,11 +407,7 @@ struct Controller {
 
 /// A profile word as scenario files spell it.
 fn profile(word_: &str) -> PyResult<Profile> {
-    Ok(match word::<ProfileSpec>("profile", word_)? {
-        ProfileSpec::Linear => Profile::Linear,
-        ProfileSpec::Smoothstep => Profile::Smoothstep,
-        ProfileSpec::Quintic => Profile::Quintic,
-    })
+    Ok(word::<ProfileSpec>("profile", word_)?.into())
 }
 
 /// An event from the keys of a scenario file's `[[events]]` entry (and `move`).
@@ -580,15 +576,8 @@ impl Controller {
             .filter(|t| !t.safety)
             .map(|t| t.name.as_str())
             .collect();
-        let method = match scenario.switch {
-            SwitchSpec::Jump => TransitionMethod::Jump,
-            SwitchSpec::Linear => TransitionMethod::Linear,
-            SwitchSpec::Rotate => TransitionMethod::Rotate,
-        };
-        let form = match scenario.insertion {
-            InsertionSpec::Paper => priority::InsertionForm::Paper,
-            InsertionSpec::Inert => priority::InsertionForm::Inert,
-        };
+        let method = TransitionMethod::from(scenario.switch);
+        let form = priority::InsertionForm::from(scenario.insertion);
         let set = TaskSet::new(soft.iter().copied()).map_err(value_error)?;
         let schedule =
             LiveSchedule::new(set, &stack, scenario.kappa, method, form).map_err(value_error)?;

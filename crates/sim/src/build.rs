@@ -4,8 +4,8 @@
 
 use crate::limits::CommandLimits;
 use crate::scenario::{
-    ControllerSpec, EventAction, InsertionSpec, Problem, ProfileSpec, RobotSource, Scenario,
-    ScenarioError, SwitchSpec, Target, TaskParams,
+    ControllerSpec, EventAction, InsertionSpec, Problem, RobotSource, Scenario, ScenarioError,
+    SwitchSpec, Target, TaskParams,
 };
 use crate::simulate::RunOptions;
 use cbf_core::robot::{joint_limits, FramePosition, PointFeature, RobotSystem};
@@ -14,9 +14,7 @@ use cbf_core::{
     StepInfo, Tracking,
 };
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3};
-use priority::{
-    Event, InsertionForm, Profile, Schedule, ScheduleSpec, Slot, TaskSet, TransitionMethod,
-};
+use priority::{Event, Profile, Schedule, ScheduleSpec, Slot, TaskSet};
 use qp_backends::{AnySettings, AnySolver, Backend};
 use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
@@ -550,11 +548,7 @@ fn schedule(
         .events
         .iter()
         .map(|e| {
-            let profile = match e.profile {
-                ProfileSpec::Linear => Profile::Linear,
-                ProfileSpec::Smoothstep => Profile::Smoothstep,
-                ProfileSpec::Quintic => Profile::Quintic,
-            };
+            let profile = Profile::from(e.profile);
             match e.action {
                 EventAction::Insert { task, level } => Event::insert(
                     e.t,
@@ -573,15 +567,8 @@ fn schedule(
         initial: Vec::new(),
         events,
         kappa: scenario.kappa,
-        method: match switch {
-            SwitchSpec::Jump => TransitionMethod::Jump,
-            SwitchSpec::Linear => TransitionMethod::Linear,
-            SwitchSpec::Rotate => TransitionMethod::Rotate,
-        },
-        insertion_form: match insertion {
-            InsertionSpec::Paper => InsertionForm::Paper,
-            InsertionSpec::Inert => InsertionForm::Inert,
-        },
+        method: switch.into(),
+        insertion_form: insertion.into(),
     };
     Schedule::new(&spec).map_err(bad)
 }

@@ -211,6 +211,25 @@ pub enum InsertionSpec {
     Inert,
 }
 
+impl From<SwitchSpec> for priority::TransitionMethod {
+    fn from(switch: SwitchSpec) -> Self {
+        match switch {
+            SwitchSpec::Jump => Self::Jump,
+            SwitchSpec::Linear => Self::Linear,
+            SwitchSpec::Rotate => Self::Rotate,
+        }
+    }
+}
+
+impl From<InsertionSpec> for priority::InsertionForm {
+    fn from(insertion: InsertionSpec) -> Self {
+        match insertion {
+            InsertionSpec::Paper => Self::Paper,
+            InsertionSpec::Inert => Self::Inert,
+        }
+    }
+}
+
 /// The robot: the built-in Panda or a URDF chain.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -414,4 +433,14 @@ pub enum ProfileSpec {
     Smoothstep,
     /// `s = 10 x^3 - 15 x^4 + 6 x^5` (C^2).
     Quintic,
+}
+
+impl From<ProfileSpec> for priority::Profile {
+    fn from(profile: ProfileSpec) -> Self {
+        match profile {
+            ProfileSpec::Linear => Self::Linear,
+            ProfileSpec::Smoothstep => Self::Smoothstep,
+            ProfileSpec::Quintic => Self::Quintic,
+        }
+    }
 }
