@@ -10,8 +10,9 @@
 
 #![allow(clippy::print_stdout)] // the ignored test prints the measured peaks for docs/benchmarks.md
 
+use priority::{Profile, TransitionMethod};
 use proptest::prelude::*;
-use sim::scenario::{default_scenario, Event, EventAction, ProfileSpec, Scenario, SwitchSpec};
+use sim::scenario::{default_scenario, Event, EventAction, Scenario};
 use sim::simulate::{run_scenario, NoObserver, RunOptions, RunOutput};
 
 /// The largest |u_i(t_{k+1}) - u_i(t_k)| over the steps with `t_k` in `[from, to]` and all
@@ -38,7 +39,7 @@ struct Case {
     tau_insert: f64,
     gap: f64,
     tau_swap: f64,
-    profile: ProfileSpec,
+    profile: Profile,
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -49,9 +50,9 @@ fn case() -> impl Strategy<Value = Case> {
         0.1..1.5_f64,
         0.3..1.0_f64,
         prop_oneof![
-            Just(ProfileSpec::Linear),
-            Just(ProfileSpec::Smoothstep),
-            Just(ProfileSpec::Quintic)
+            Just(Profile::Linear),
+            Just(Profile::Smoothstep),
+            Just(Profile::Quintic)
         ],
     )
         .prop_map(|(dq0, t_insert, tau_insert, gap, tau_swap, profile)| Case {
@@ -65,7 +66,7 @@ fn case() -> impl Strategy<Value = Case> {
 }
 
 /// The default scenario with `case`'s start, event times, taus and profile, `switch`, and period `dt`.
-fn scenario(case: &Case, switch: SwitchSpec, dt: f64) -> Scenario {
+fn scenario(case: &Case, switch: TransitionMethod, dt: f64) -> Scenario {
     let mut s = default_scenario()
         .load()
         .expect("the embedded scenario loads");
@@ -111,8 +112,8 @@ const LIPSCHITZ_RATIO: f64 = 2.0;
 /// runs solve every QP and keep the joint limits.
 fn rotate_peaks(case: &Case) -> Result<(f64, f64), TestCaseError> {
     let dt = 1e-3;
-    let coarse = run(&scenario(case, SwitchSpec::Rotate, dt));
-    let fine = run(&scenario(case, SwitchSpec::Rotate, dt / 4.0));
+    let coarse = run(&scenario(case, TransitionMethod::Rotate, dt));
+    let fine = run(&scenario(case, TransitionMethod::Rotate, dt / 4.0));
     for out in [&coarse, &fine] {
         prop_assert_eq!(out.summary.non_optimal_steps, 0);
         let limits_h = out.summary.tasks["limits"].h_min;
@@ -149,8 +150,8 @@ proptest! {
         let t_swap = case.t_insert + case.gap;
         if case.gap > case.tau_insert {
             let (from, to) = (t_swap - 0.002, t_swap + 0.002);
-            let coarse = run(&scenario(&case, SwitchSpec::Jump, dt));
-            let fine = run(&scenario(&case, SwitchSpec::Jump, dt / 2.0));
+            let coarse = run(&scenario(&case, TransitionMethod::Jump, dt));
+            let fine = run(&scenario(&case, TransitionMethod::Jump, dt / 2.0));
             let (jc, jf) = (peak_step_change(&coarse, dt, from, to), peak_step_change(&fine, dt / 2.0, from, to));
             prop_assert!(jc / jf < 1.3, "jump: |du| across the swap {} at dt, {} at dt/2: no jump seen", jc, jf);
         }
@@ -177,7 +178,7 @@ fn a_kink_at_the_start_of_a_linear_ramp_is_not_a_jump() {
         tau_insert: 0.3,
         gap: 0.1,
         tau_swap: 0.3,
-        profile: ProfileSpec::Linear,
+        profile: Profile::Linear,
     };
     let (c, f) = rotate_peaks(&case).expect("every QP solved, limits kept");
     assert!(
@@ -192,7 +193,11 @@ fn a_kink_at_the_start_of_a_linear_ramp_is_not_a_jump() {
 #[test]
 #[ignore = "prints the measured peaks of the default scenario"]
 fn print_peaks_of_the_default_scenario() {
-    for switch in [SwitchSpec::Jump, SwitchSpec::Linear, SwitchSpec::Rotate] {
+    for switch in [
+        TransitionMethod::Jump,
+        TransitionMethod::Linear,
+        TransitionMethod::Rotate,
+    ] {
         let mut s = default_scenario().load().expect("loads");
         s.switch = switch;
         let out = run(&s);

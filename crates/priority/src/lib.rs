@@ -31,6 +31,11 @@ use std::ops::Range;
 
 /// How a task's CBF row uses its insertion gain `rho(t)` (docs/method.md#inserting-and-removing-a-task; paper Prop. 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum InsertionForm {
     /// The paper's form: `a . u + delta >= rho * b`. At `rho = 0` the row still resists any
     /// decrease of `h` (it costs slack), so it is *not* inert before insertion.
@@ -43,6 +48,11 @@ pub enum InsertionForm {
 
 /// How a priority change moves `K` (docs/method.md#time-varying-priorities).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum TransitionMethod {
     /// `K` changes at once: the discontinuous baseline.
     Jump,

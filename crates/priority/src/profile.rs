@@ -3,6 +3,11 @@
 /// The shape of a transition in time: the fraction `sigma(s)` of the way covered when a fraction
 /// `s = (t - t_start) / tau` of the transition time has elapsed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum Profile {
     /// `sigma(s) = s`: Lipschitz (slope 1), so the command `u(t)` is Lipschitz (Prop. 6).
     Linear,

@@ -14,7 +14,7 @@ use cbf_core::robot::RobotSystem;
 use cbf_core::Controller as CoreController;
 use nalgebra::{Dyn, OMatrix, U6};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
-use priority::{Event, LiveSchedule, Profile, Slot, TaskSet, TransitionMethod};
+use priority::{Event, InsertionForm, LiveSchedule, Profile, Slot, TaskSet, TransitionMethod};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -22,9 +22,7 @@ use qp_backends::{AnySettings, AnySolver};
 use robot_kin::{KinematicsCache, SerialChain};
 use serde::de::DeserializeOwned;
 use sim::build::{build, controller_builder, Built};
-use sim::scenario::{
-    ControllerSpec, InsertionSpec, ProfileSpec, Scenario, ScenarioError, SwitchSpec,
-};
+use sim::scenario::{ControllerSpec, Scenario, ScenarioError};
 use sim::simulate::{run_scenario as sim_run, NoObserver, RunOptions};
 
 /// A `ValueError` with `e`'s message.
@@ -407,7 +405,7 @@ struct Controller {
 
 /// A profile word as scenario files spell it.
 fn profile(word_: &str) -> PyResult<Profile> {
-    Ok(word::<ProfileSpec>("profile", word_)?.into())
+    word::<Profile>("profile", word_)
 }
 
 /// An event from the keys of a scenario file's `[[events]]` entry (and `move`).
@@ -576,8 +574,8 @@ impl Controller {
             .filter(|t| !t.safety)
             .map(|t| t.name.as_str())
             .collect();
-        let method = TransitionMethod::from(scenario.switch);
-        let form = priority::InsertionForm::from(scenario.insertion);
+        let method = scenario.switch;
+        let form = scenario.insertion;
         let set = TaskSet::new(soft.iter().copied()).map_err(value_error)?;
         let schedule =
             LiveSchedule::new(set, &stack, scenario.kappa, method, form).map_err(value_error)?;
@@ -872,11 +870,12 @@ fn run_scenario<'py>(
             match key.as_str() {
                 "backend" => options.backend = Some(v.extract()?),
                 "switch" => {
-                    options.switch = Some(word::<SwitchSpec>("switch", &v.extract::<String>()?)?)
+                    options.switch =
+                        Some(word::<TransitionMethod>("switch", &v.extract::<String>()?)?)
                 }
                 "insertion" => {
                     options.insertion =
-                        Some(word::<InsertionSpec>("insertion", &v.extract::<String>()?)?)
+                        Some(word::<InsertionForm>("insertion", &v.extract::<String>()?)?)
                 }
                 "controller" => {
                     options.controller = Some(word::<ControllerSpec>(

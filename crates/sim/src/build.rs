@@ -4,17 +4,16 @@
 
 use crate::limits::CommandLimits;
 use crate::scenario::{
-    ControllerSpec, EventAction, InsertionSpec, Problem, RobotSource, Scenario, ScenarioError,
-    SwitchSpec, Target, TaskParams,
+    ControllerSpec, EventAction, Problem, RobotSource, Scenario, ScenarioError, Target, TaskDef,
 };
 use crate::simulate::RunOptions;
-use cbf_core::robot::{joint_limits, FramePosition, PointFeature, RobotSystem};
+use cbf_core::robot::RobotSystem;
 use cbf_core::{
     Barrier, CbfTask, ClassK, Controller, ControllerBuilder, FixedTarget, HqpController, StepError,
     StepInfo, Tracking,
 };
-use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3};
-use priority::{Event, Profile, Schedule, ScheduleSpec, Slot, TaskSet};
+use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
+use priority::{Event, InsertionForm, Schedule, ScheduleSpec, Slot, TaskSet, TransitionMethod};
 use qp_backends::{AnySettings, AnySolver, Backend};
 use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
@@ -259,8 +258,8 @@ fn build_slack(scenario: &Scenario, options: &RunOptions) -> Result<Built, Scena
         controller,
         hierarchy: None,
         backend: backend.name(),
-        switch: switch_word(switch),
-        insertion: insertion_word(insertion),
+        switch: switch.as_str(),
+        insertion: insertion.as_str(),
         panda: scenario.robot == RobotSource::Panda,
         limits,
     })
@@ -284,7 +283,6 @@ pub fn controller_builder(
     options: &RunOptions,
     settable_targets: bool,
 ) -> Result<(ControllerBuilder<RobotSystem>, Backend), ScenarioError> {
-    let n = chain.dof();
     let backend_name = options
         .backend
         .as_deref()
@@ -315,88 +313,84 @@ pub fn controller_builder(
         .slack_weight(scenario.l)
         .conflict_damping(scenario.conflict_damping)
         .time_solves(options.timing);
-    for (i, task) in scenario.tasks.iter().enumerate() {
-        let field = |f: &str| format!("tasks[{i}].{f}");
-        let bad = |f: &str, e| scenario.error(field(f), Problem::Controller(e));
-        let gamma = ClassK::linear(task.alpha).map_err(|e| bad("alpha", e))?;
-        builder = match &task.kind {
-            TaskParams::JointLimits => {
-                let limits = joint_limits(chain, task.gain, gamma).map_err(|e| bad("gain", e))?;
-                builder.task(&task.name, limits)
-            }
-            TaskParams::JointPosture { target } => {
-                if target.dim() != n {
-                    return Err(scenario.error(
-                        field("target"),
-                        Problem::Length {
-                            expected: n,
-                            got: target.dim(),
-                        },
-                    ));
-                }
-                let barrier = Tracking::new(
-                    task.gain,
-                    task_target(target, settable_targets).map_err(|e| bad("target", e))?,
-                )
-                .map_err(|e| bad("target", e))?;
-                let output = cbf_core::StateSelection::new((0..n).collect::<Vec<_>>());
-                builder.task(&task.name, criticality(task.safety, output, barrier, gamma))
-            }
-            TaskParams::EePosition { target, offset } => {
-                let frame = point_on_tip(chain, offset);
-                let barrier = Tracking::new(
-                    task.gain,
-                    task_target(target, settable_targets).map_err(|e| bad("target", e))?,
-                )
-                .map_err(|e| bad("target", e))?;
-                builder.task(
-                    &task.name,
-                    criticality(task.safety, FramePosition::new(frame), barrier, gamma),
-                )
-            }
-            TaskParams::KeepSet {
-                center,
-                radius,
-                offset,
-            } => {
-                let frame = point_on_tip(chain, offset);
-                let barrier = cbf_core::BallSet::new(center.to_vec(), *radius, task.gain)
-                    .map_err(|e| bad("radius", e))?;
-                builder.task(
-                    &task.name,
-                    criticality(task.safety, FramePosition::new(frame), barrier, gamma),
-                )
-            }
-            TaskParams::VisualPoint {
-                camera_xyz,
-                camera_rpy,
-                point,
-                target,
-            } => {
-                let camera = camera_on_tip(chain, camera_xyz, camera_rpy);
-                let world = Point3::new(point[0], point[1], point[2]);
-                if check_q.is_some() {
-                    camera.project(&cache, &world).map_err(|e| match e {
-                        robot_kin::KinError::PointNotInFront { depth } => {
-                            scenario.error(field("point"), Problem::BehindCamera { depth })
-                        }
-                        other => scenario.error(field("point"), Problem::Kinematics(other)),
-                    })?;
-                }
-                let barrier = Tracking::new(
-                    task.gain,
-                    task_target(target, settable_targets).map_err(|e| bad("target", e))?,
-                )
-                .map_err(|e| bad("target", e))?;
-                let feature = PointFeature::new(camera, *point).map_err(|e| bad("point", e))?;
-                builder.task(
-                    &task.name,
-                    criticality(task.safety, feature, barrier, gamma),
-                )
-            }
+    let checked = check_q.map(|_| &cache);
+    for (index, task) in scenario.tasks.iter().enumerate() {
+        let cx = TaskContext {
+            scenario,
+            chain,
+            checked,
+            settable_targets,
+            index,
+            task,
         };
+        builder = task.kind.add_to(&cx, builder)?;
     }
     Ok((builder, backend))
+}
+
+/// What a task kind's construction ([`crate::scenario::tasks`]) works with: the scenario, the
+/// chain, the task, and the helpers that name its fields in errors.
+pub(crate) struct TaskContext<'a> {
+    /// The scenario.
+    pub scenario: &'a Scenario,
+    /// Its chain.
+    pub chain: &'a SerialChain,
+    /// The forward kinematics at the configuration to check against (`None`: not checked).
+    pub checked: Option<&'a KinematicsCache>,
+    /// Constant targets become settable ([`controller_builder`]).
+    pub settable_targets: bool,
+    /// The task's index in the scenario.
+    pub index: usize,
+    /// The task.
+    pub task: &'a TaskDef,
+}
+
+impl TaskContext<'_> {
+    /// `tasks[i].KEY`.
+    pub fn field(&self, key: &str) -> String {
+        format!("tasks[{}].{key}", self.index)
+    }
+
+    /// An error about `key` of the task.
+    pub fn error(&self, key: &str, problem: Problem) -> ScenarioError {
+        self.scenario.error(self.field(key), problem)
+    }
+
+    /// The controller's refusal of `key` of the task.
+    pub fn bad(&self, key: &str, e: cbf_core::ConfigError) -> ScenarioError {
+        self.error(key, Problem::Controller(e))
+    }
+
+    /// The class-K function `alpha h` of the task.
+    pub fn gamma(&self) -> Result<ClassK, ScenarioError> {
+        ClassK::linear(self.task.alpha).map_err(|e| self.bad("alpha", e))
+    }
+
+    /// The tracking barrier `-gain |y - y_d(t)|^2` of `target` (settable when the context says).
+    pub fn tracking(&self, target: &Target) -> Result<Tracking<TaskTarget>, ScenarioError> {
+        let target =
+            task_target(target, self.settable_targets).map_err(|e| self.bad("target", e))?;
+        Tracking::new(self.task.gain, target).map_err(|e| self.bad("target", e))
+    }
+
+    /// The task, safety-critical or soft as the scenario says.
+    pub fn criticality<O, B: Barrier>(
+        &self,
+        output: O,
+        barrier: B,
+        gamma: ClassK,
+    ) -> CbfTask<O, B> {
+        criticality(self.task.safety, output, barrier, gamma)
+    }
+
+    /// `builder` with the task added under its name.
+    pub fn add(
+        &self,
+        builder: ControllerBuilder<RobotSystem>,
+        task: impl cbf_core::Task<RobotSystem> + 'static,
+    ) -> ControllerBuilder<RobotSystem> {
+        builder.task(&self.task.name, task)
+    }
 }
 
 /// The target of a tracking task: as the scenario has it, or settable (a constant only).
@@ -411,7 +405,7 @@ fn task_target(target: &Target, settable: bool) -> Result<TaskTarget, cbf_core::
 
 /// A tracking task's target: the scenario's, or one that can be set between steps.
 #[derive(Debug, Clone)]
-enum TaskTarget {
+pub(crate) enum TaskTarget {
     Scenario(Target),
     Settable(FixedTarget),
 }
@@ -532,8 +526,8 @@ pub(crate) fn chain(scenario: &Scenario) -> Result<SerialChain, ScenarioError> {
 /// the events insert, remove and swap.
 fn schedule(
     scenario: &Scenario,
-    switch: SwitchSpec,
-    insertion: InsertionSpec,
+    switch: TransitionMethod,
+    insertion: InsertionForm,
 ) -> Result<Schedule, ScenarioError> {
     let soft: Vec<&str> = scenario
         .tasks
@@ -548,7 +542,7 @@ fn schedule(
         .events
         .iter()
         .map(|e| {
-            let profile = Profile::from(e.profile);
+            let profile = e.profile;
             match e.action {
                 EventAction::Insert { task, level } => Event::insert(
                     e.t,
@@ -567,27 +561,10 @@ fn schedule(
         initial: Vec::new(),
         events,
         kappa: scenario.kappa,
-        method: switch.into(),
-        insertion_form: insertion.into(),
+        method: switch,
+        insertion_form: insertion,
     };
     Schedule::new(&spec).map_err(bad)
-}
-
-/// The CLI's word for a transition method.
-pub fn switch_word(switch: SwitchSpec) -> &'static str {
-    match switch {
-        SwitchSpec::Jump => "jump",
-        SwitchSpec::Linear => "linear",
-        SwitchSpec::Rotate => "rotate",
-    }
-}
-
-/// The CLI's word for an insertion form.
-pub fn insertion_word(insertion: InsertionSpec) -> &'static str {
-    match insertion {
-        InsertionSpec::Paper => "paper",
-        InsertionSpec::Inert => "inert",
-    }
 }
 
 #[cfg(test)]

@@ -10,11 +10,11 @@
 //! and its trace; [`load_run_dir`] reads both back from a `cbf run` output directory, for
 //! `cbf replay`.
 
-use crate::build::{camera_on_tip, chain, point_on_tip};
-use crate::scenario::{embedded, EventAction, RobotSource, Scenario, ScenarioError, TaskParams};
+use crate::build::chain;
+use crate::scenario::{embedded, EventAction, RobotSource, Scenario, ScenarioError};
 use crate::trace::{CsvError, Trace};
-use nalgebra::{IsometryMatrix3, Point3};
-use robot_kin::{KinError, KinematicsCache};
+use nalgebra::IsometryMatrix3;
+use robot_kin::{Frame, KinError, KinematicsCache, SerialChain};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -94,16 +94,17 @@ pub fn frame_rows(len: usize, dt: f64) -> Vec<usize> {
 }
 
 /// A length rounded to a micrometre (or a direction cosine to 1e-6), for the page's geometry.
-fn r6(x: f64) -> f64 {
+pub(crate) fn r6(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
 }
 
-fn point(p: &nalgebra::Vector3<f64>) -> Value {
+/// A point as the page's `[x, y, z]`, rounded by [`r6`].
+pub(crate) fn point(p: &nalgebra::Vector3<f64>) -> Value {
     json!([r6(p.x), r6(p.y), r6(p.z)])
 }
 
 /// Origin then the x, y and z axes of a pose, 12 numbers.
-fn pose_values(pose: &IsometryMatrix3<f64>) -> Vec<f64> {
+pub(crate) fn pose_values(pose: &IsometryMatrix3<f64>) -> Vec<f64> {
     let m = pose.rotation.matrix();
     let o = pose.translation.vector;
     let mut v = vec![r6(o.x), r6(o.y), r6(o.z)];
@@ -111,6 +112,41 @@ fn pose_values(pose: &IsometryMatrix3<f64>) -> Vec<f64> {
         v.extend((0..3).map(|r| r6(m[(r, c)])));
     }
     v
+}
+
+/// One frame of the page as a task kind's module sees it
+/// ([`crate::scenario::tasks`]): the chain's forward kinematics at the frame's row, and the
+/// task's data of the page, which it adds to.
+pub(crate) struct ReplayFrame<'a> {
+    /// The chain.
+    pub chain: &'a SerialChain,
+    /// The frames of its links, in chain order.
+    pub links: &'a [Frame],
+    /// The forward kinematics at the row.
+    pub cache: &'a KinematicsCache,
+    /// Time of the row, s.
+    pub t: f64,
+    /// Half-width of the image panel (normalised image units) that the frames need so far.
+    pub extent: &'a mut f64,
+    /// The task's data: each key one list, one entry per frame.
+    map: &'a mut serde_json::Map<String, Value>,
+}
+
+impl ReplayFrame<'_> {
+    /// Appends `value` to the task's list `key`.
+    pub fn push(&mut self, key: &str, value: Value) {
+        self.map
+            .entry(key)
+            .or_insert_with(|| Value::Array(Vec::new()))
+            .as_array_mut()
+            .expect("an array")
+            .push(value);
+    }
+
+    /// The pose of `frame` (a frame of the chain) in the base frame.
+    pub fn pose(&self, frame: &Frame) -> IsometryMatrix3<f64> {
+        self.cache.pose(frame).expect("a frame of the chain")
+    }
 }
 
 /// Builds the page for `scenario`'s run recorded in `trace` (named `trace_name` in errors),
@@ -170,13 +206,6 @@ pub fn replay_html(
         json!({"t": [], "q": [], "u": [], "h": [], "delta": [], "links": [], "tip_rot": []});
     let mut per_task: Vec<serde_json::Map<String, Value>> =
         vec![serde_json::Map::new(); scenario.tasks.len()];
-    let push = |map: &mut serde_json::Map<String, Value>, key: &str, v: Value| {
-        map.entry(key)
-            .or_insert_with(|| Value::Array(Vec::new()))
-            .as_array_mut()
-            .expect("an array")
-            .push(v);
-    };
     let mut extent = 0.5_f64;
     for &k in &rows {
         let t = trace.t(k);
@@ -210,99 +239,28 @@ pub fn replay_html(
             .push(json!(tip[3..]));
 
         for (task, map) in scenario.tasks.iter().zip(per_task.iter_mut()) {
-            match &task.kind {
-                TaskParams::JointLimits => {}
-                TaskParams::EePosition { target, offset } => {
-                    let mut p = [0.0; 3];
-                    target.value_at(t, &mut p);
-                    push(map, "target", json!(p.map(r6)));
-                    let at = cache
-                        .pose(&point_on_tip(&chain, offset))
-                        .expect("tip frame");
-                    push(map, "point", point(&at.translation.vector));
-                }
-                TaskParams::KeepSet { offset, .. } => {
-                    let at = cache
-                        .pose(&point_on_tip(&chain, offset))
-                        .expect("tip frame");
-                    push(map, "point", point(&at.translation.vector));
-                }
-                TaskParams::VisualPoint {
-                    camera_xyz,
-                    camera_rpy,
-                    point: world,
-                    target,
-                } => {
-                    let camera = camera_on_tip(&chain, camera_xyz, camera_rpy);
-                    let pose = cache.pose(camera.frame()).expect("camera frame");
-                    push(map, "camera", json!(pose_values(&pose)));
-                    let world = Point3::new(world[0], world[1], world[2]);
-                    let s = match camera.project(&cache, &world) {
-                        Ok(p) => {
-                            extent = extent.max(1.2 * p.normalized.amax());
-                            json!([r6(p.normalized.x), r6(p.normalized.y)])
-                        }
-                        Err(_) => Value::Null, // behind the camera
-                    };
-                    push(map, "s", s);
-                    let mut sd = [0.0; 2];
-                    target.value_at(t, &mut sd);
-                    extent = extent.max(1.2 * sd[0].abs().max(sd[1].abs()));
-                    push(map, "s_target", json!(sd.map(r6)));
-                }
-                TaskParams::JointPosture { target } => {
-                    let mut qd = vec![0.0; n];
-                    target.value_at(t, &mut qd);
-                    let mut ghost = KinematicsCache::new(&chain);
-                    let flat: Vec<f64> = match chain.forward(&qd, &mut ghost) {
-                        Ok(()) => links
-                            .iter()
-                            .flat_map(|f| {
-                                let o = ghost.pose(f).expect("a frame").translation.vector;
-                                [r6(o.x), r6(o.y), r6(o.z)]
-                            })
-                            .collect(),
-                        Err(_) => Vec::new(),
-                    };
-                    push(map, "ghost", json!(flat));
-                }
-            }
+            task.kind.replay_frame(&mut ReplayFrame {
+                chain: &chain,
+                links: &links,
+                cache: &cache,
+                t,
+                extent: &mut extent,
+                map,
+            });
         }
     }
     let extent = extent.min(2.0);
 
-    let units = |kind: &TaskParams| match kind {
-        TaskParams::JointLimits | TaskParams::JointPosture { .. } => "rad^2",
-        TaskParams::EePosition { .. } | TaskParams::KeepSet { .. } => "m^2",
-        TaskParams::VisualPoint { .. } => "image units^2",
-    };
     let tasks: Vec<Value> = scenario
         .tasks
         .iter()
         .zip(per_task)
         .map(|(task, mut map)| {
-            let kind = match &task.kind {
-                TaskParams::JointLimits => "joint_limits",
-                TaskParams::JointPosture { .. } => "joint_posture",
-                TaskParams::EePosition { .. } => "ee_position",
-                TaskParams::VisualPoint { .. } => "visual_point",
-                TaskParams::KeepSet { .. } => "keep_set",
-            };
             map.insert("name".into(), json!(task.name));
-            map.insert("kind".into(), json!(kind));
+            map.insert("kind".into(), json!(task.kind.kind().as_str()));
             map.insert("safety".into(), json!(task.safety));
-            map.insert("unit".into(), json!(units(&task.kind)));
-            match &task.kind {
-                TaskParams::KeepSet { center, radius, .. } => {
-                    map.insert("center".into(), json!(center));
-                    map.insert("radius".into(), json!(radius));
-                }
-                TaskParams::VisualPoint { point, .. } => {
-                    map.insert("world".into(), json!(point));
-                    map.insert("extent".into(), json!(extent));
-                }
-                _ => {}
-            }
+            map.insert("unit".into(), json!(task.kind.h_unit()));
+            task.kind.replay_info(&mut map, extent);
             Value::Object(map)
         })
         .collect();

@@ -9,10 +9,7 @@ use crate::build::{build, Built};
 use crate::output::{OutputError, Staging};
 use crate::plot::{Figure, PlotError};
 use crate::replay::{replay_html, ReplayError, REPLAY_FILE, SCENARIO_FILE};
-use crate::scenario::{
-    ControllerSpec, EventAction, InsertionSpec, IntegratorSpec, Scenario, ScenarioError,
-    SwitchSpec, TaskParams,
-};
+use crate::scenario::{ControllerSpec, EventAction, IntegratorSpec, Scenario, ScenarioError};
 use crate::summary::{ConflictSummary, Fallback, PrioritySummary, RunFacts, Summary};
 use crate::trace::{StepRecord, Trace, TraceFull};
 use cbf_core::StepOutcome;
@@ -27,9 +24,9 @@ pub struct RunOptions {
     /// QP backend name.
     pub backend: Option<String>,
     /// Transition method of every priority change.
-    pub switch: Option<SwitchSpec>,
+    pub switch: Option<priority::TransitionMethod>,
     /// Insertion form.
-    pub insertion: Option<InsertionSpec>,
+    pub insertion: Option<priority::InsertionForm>,
     /// The controller (`slack` or `hqp`), over the scenario's `controller`.
     pub controller: Option<ControllerSpec>,
     /// Measure wall times (`false` writes 0 in the timing columns, for byte-identical traces).
@@ -421,7 +418,7 @@ impl<'s> Simulation<'s> {
             .scenario
             .tasks
             .iter()
-            .map(|t| h_unit(&t.kind))
+            .map(|t| t.kind.h_unit())
             .collect();
         let soft = self.scenario.tasks.iter().map(|t| !t.safety).collect();
         RunOutput {
@@ -460,15 +457,6 @@ impl Stages {
             x: vec![0.0; n],
             k: std::array::from_fn(|_| vec![0.0; n]),
         }
-    }
-}
-
-/// The unit of a task's `h`, for plot legends.
-fn h_unit(kind: &TaskParams) -> &'static str {
-    match kind {
-        TaskParams::JointLimits | TaskParams::JointPosture { .. } => "rad^2",
-        TaskParams::EePosition { .. } | TaskParams::KeepSet { .. } => "m^2",
-        TaskParams::VisualPoint { .. } => "image units^2",
     }
 }
 

@@ -17,3 +17,5 @@ mod no_alloc;
 mod schedule_properties;
 mod smoothness;
 mod well_formed_judges;
+#[cfg(feature = "serde")]
+mod words;

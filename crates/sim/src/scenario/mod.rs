@@ -10,16 +10,15 @@ mod error;
 mod locate;
 pub mod schema;
 mod target;
+pub mod tasks;
 mod validate;
 
 pub use embedded::{default_scenario, embedded, EmbeddedScenario, DEFAULT_SCENARIO, EMBEDDED};
 pub use error::{Problem, ScenarioError};
 pub use locate::{locate, Location};
-pub use schema::{
-    ControllerSpec, EventKind, InsertionSpec, IntegratorSpec, ProfileSpec, SweepMethod, SwitchSpec,
-    TaskKind,
-};
+pub use schema::{ControllerSpec, EventKind, IntegratorSpec, SweepMethod};
 pub use target::Target;
+pub use tasks::{TaskKind, TaskParams};
 
 use std::path::PathBuf;
 
@@ -57,9 +56,9 @@ pub struct Scenario {
     /// The controller that executes the tasks.
     pub controller: ControllerSpec,
     /// Transition method of priority changes.
-    pub switch: SwitchSpec,
+    pub switch: priority::TransitionMethod,
     /// Insertion form.
-    pub insertion: InsertionSpec,
+    pub insertion: priority::InsertionForm,
     /// The robot model.
     pub robot: RobotSource,
     /// Start configuration (rad / m).
@@ -116,47 +115,8 @@ pub struct TaskDef {
     pub alpha: f64,
     /// Safety-critical (no slack, always active).
     pub safety: bool,
-    /// What the task controls.
+    /// What the task controls: the checked keys of its kind ([`tasks`]).
     pub kind: TaskParams,
-}
-
-/// Kind-specific parameters of a task.
-#[derive(Debug, Clone, PartialEq)]
-pub enum TaskParams {
-    /// Joint limits of the chain.
-    JointLimits,
-    /// Joint posture `q_d(t)`.
-    JointPosture {
-        /// Desired configuration, rad.
-        target: Target,
-    },
-    /// Tip position `p_d(t)` in the base frame.
-    EePosition {
-        /// Desired position, m.
-        target: Target,
-        /// Controlled point in the tip frame, m.
-        offset: [f64; 3],
-    },
-    /// A world point seen by a camera on the tip, driven to an image point.
-    VisualPoint {
-        /// Camera origin in the tip frame, m.
-        camera_xyz: [f64; 3],
-        /// Camera orientation in the tip frame, roll-pitch-yaw, rad.
-        camera_rpy: [f64; 3],
-        /// The observed point, m, base frame.
-        point: [f64; 3],
-        /// Desired normalised image coordinates.
-        target: Target,
-    },
-    /// Keep the controlled point inside a ball.
-    KeepSet {
-        /// Centre, m, base frame.
-        center: [f64; 3],
-        /// Radius, m.
-        radius: f64,
-        /// Controlled point in the tip frame, m.
-        offset: [f64; 3],
-    },
 }
 
 /// A checked schedule event.
@@ -167,7 +127,7 @@ pub struct Event {
     /// Transition length, s.
     pub tau: f64,
     /// Transition profile.
-    pub profile: ProfileSpec,
+    pub profile: priority::Profile,
     /// What happens, with task indices into [`Scenario::tasks`].
     pub action: EventAction,
 }

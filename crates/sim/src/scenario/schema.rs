@@ -1,9 +1,14 @@
 //! The scenario file as written by the user: plain serde structs, unknown keys rejected.
 //!
 //! These types mirror the TOML one to one; [`super::Scenario::from_toml`] turns them into a
-//! checked [`super::Scenario`]. Every field is documented with its unit.
+//! checked [`super::Scenario`]. Every field is documented with its unit. A task's entry,
+//! [`TaskSpec`], holds the keys every task has; the keys of each kind are in its module of
+//! [`super::tasks`]. The words of `switch`, `insertion` and `profile` are priority's enums
+//! (its `serde` feature).
 
 use serde::Deserialize;
+
+pub use super::tasks::{RawKeys, TaskSpec};
 
 /// The whole scenario file.
 #[derive(Debug, Clone, Deserialize)]
@@ -36,10 +41,10 @@ pub struct ScenarioFile {
     pub controller: ControllerSpec,
     /// How every priority change moves `K(t)`; the CLI's `--switch` overrides it.
     #[serde(default)]
-    pub switch: SwitchSpec,
+    pub switch: priority::TransitionMethod,
     /// How an inserted task's row uses its gain `rho(t)` (docs/method.md#inserting-and-removing-a-task).
     #[serde(default)]
-    pub insertion: InsertionSpec,
+    pub insertion: priority::InsertionForm,
     /// The robot and its start configuration.
     pub robot: RobotSpec,
     /// The tasks, in the order their columns appear in the trace.
@@ -155,11 +160,20 @@ impl SweepMethod {
 
     /// The controller and transition method it runs (`None`: the scenario's, for `hqp`,
     /// whose hierarchy switches at the events whatever the method).
-    pub fn controller_and_switch(self) -> (ControllerSpec, Option<SwitchSpec>) {
+    pub fn controller_and_switch(self) -> (ControllerSpec, Option<priority::TransitionMethod>) {
         match self {
-            SweepMethod::Rotate => (ControllerSpec::Slack, Some(SwitchSpec::Rotate)),
-            SweepMethod::Jump => (ControllerSpec::Slack, Some(SwitchSpec::Jump)),
-            SweepMethod::Linear => (ControllerSpec::Slack, Some(SwitchSpec::Linear)),
+            SweepMethod::Rotate => (
+                ControllerSpec::Slack,
+                Some(priority::TransitionMethod::Rotate),
+            ),
+            SweepMethod::Jump => (
+                ControllerSpec::Slack,
+                Some(priority::TransitionMethod::Jump),
+            ),
+            SweepMethod::Linear => (
+                ControllerSpec::Slack,
+                Some(priority::TransitionMethod::Linear),
+            ),
             SweepMethod::Hqp => (ControllerSpec::Hqp, None),
         }
     }
@@ -185,49 +199,6 @@ pub enum ControllerSpec {
     /// A strict hierarchy of QPs, one per priority level (`cbf_core::HqpController`): priority
     /// changes switch the hierarchy at the event time (no `tau`, no `rho`).
     Hqp,
-}
-
-/// Transition method of priority changes (mirrors `priority::TransitionMethod`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SwitchSpec {
-    /// `K` jumps at the event time.
-    Jump,
-    /// Naive blend `(1 - s) K_before + s K_after`.
-    Linear,
-    /// Pairwise rows rotated through the non-binding quadrant.
-    #[default]
-    Rotate,
-}
-
-/// Insertion form of the rows (mirrors `priority::InsertionForm`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum InsertionSpec {
-    /// The paper's `a . u + delta >= rho b`.
-    Paper,
-    /// `rho (a . u) + delta >= rho b`: inert before insertion.
-    #[default]
-    Inert,
-}
-
-impl From<SwitchSpec> for priority::TransitionMethod {
-    fn from(switch: SwitchSpec) -> Self {
-        match switch {
-            SwitchSpec::Jump => Self::Jump,
-            SwitchSpec::Linear => Self::Linear,
-            SwitchSpec::Rotate => Self::Rotate,
-        }
-    }
-}
-
-impl From<InsertionSpec> for priority::InsertionForm {
-    fn from(insertion: InsertionSpec) -> Self {
-        match insertion {
-            InsertionSpec::Paper => Self::Paper,
-            InsertionSpec::Inert => Self::Inert,
-        }
-    }
 }
 
 /// The robot: the built-in Panda or a URDF chain.
@@ -262,65 +233,6 @@ pub struct LimitsSpec {
     pub acceleration: Option<Vec<f64>>,
     /// `|d2u_j/dt2|` limits, rad/s^3.
     pub jerk: Option<Vec<f64>>,
-}
-
-/// Which kind of task a `[[tasks]]` entry is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TaskKind {
-    /// `h_i = gain (q_i_max - q_i)(q_i - q_i_min)`, one row per joint, safety-critical.
-    JointLimits,
-    /// `h = -gain |q - q_d(t)|^2`, rad^2.
-    JointPosture,
-    /// `h = -gain |p - p_d(t)|^2` of the tip (plus optional `offset`), m^2.
-    EePosition,
-    /// `h = -gain |s - s_d|^2` of a world point seen by a camera on the tip, normalised image units.
-    VisualPoint,
-    /// `h = gain (radius^2 - |p - center|^2)` (inside a ball) of the tip, m^2; safety-critical by default.
-    KeepSet,
-}
-
-impl TaskKind {
-    /// The word used in scenario files.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TaskKind::JointLimits => "joint_limits",
-            TaskKind::JointPosture => "joint_posture",
-            TaskKind::EePosition => "ee_position",
-            TaskKind::VisualPoint => "visual_point",
-            TaskKind::KeepSet => "keep_set",
-        }
-    }
-}
-
-/// One `[[tasks]]` entry. Fields that do not belong to its `kind` are rejected by validation.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TaskSpec {
-    /// Unique name; the trace's `h_NAME` / `delta_NAME` columns use it.
-    pub name: String,
-    /// The task kind.
-    pub kind: TaskKind,
-    /// `gamma_T > 0`, the scale of `h` (paper Example 2).
-    pub gain: f64,
-    /// Class-K function `gamma(h) = alpha h`, 1/s (docs/method.md#the-constraint-of-a-task).
-    pub alpha: f64,
-    /// `true` makes the task safety-critical (no slack, always active). Default: joint limits and
-    /// keep-set tasks are safety-critical, the others soft.
-    pub safety: Option<bool>,
-    /// Desired output: joint posture (rad, n values), tip position (m, 3 values, base frame) or
-    /// image point (normalised, 2 values); constant or a trajectory.
-    pub target: Option<TargetSpec>,
-    /// Tip-frame offset of the controlled point (`ee_position`, `keep_set`), m.
-    pub offset: Option<[f64; 3]>,
-    /// Camera pose in the tip frame (`visual_point`).
-    pub camera: Option<CameraSpec>,
-    /// Observed world point, m, base frame (`visual_point`).
-    pub point: Option<[f64; 3]>,
-    /// Centre of the ball, m, base frame (`keep_set`).
-    pub center: Option<[f64; 3]>,
-    /// Radius of the ball, m (`keep_set`).
-    pub radius: Option<f64>,
 }
 
 /// A camera rigidly attached to the tip frame.
@@ -392,7 +304,7 @@ pub struct EventSpec {
     pub tau: f64,
     /// Time profile of the transition.
     #[serde(default)]
-    pub profile: ProfileSpec,
+    pub profile: priority::Profile,
 }
 
 fn default_tau() -> f64 {
@@ -418,29 +330,6 @@ impl EventKind {
             EventKind::Insert => "insert",
             EventKind::Remove => "remove",
             EventKind::Swap => "swap",
-        }
-    }
-}
-
-/// Time profile `s(t)` of a transition, from 0 to 1 over `tau`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ProfileSpec {
-    /// `s = t / tau` (Lipschitz).
-    Linear,
-    /// `s = 3 x^2 - 2 x^3` (C^1).
-    #[default]
-    Smoothstep,
-    /// `s = 10 x^3 - 15 x^4 + 6 x^5` (C^2).
-    Quintic,
-}
-
-impl From<ProfileSpec> for priority::Profile {
-    fn from(profile: ProfileSpec) -> Self {
-        match profile {
-            ProfileSpec::Linear => Self::Linear,
-            ProfileSpec::Smoothstep => Self::Smoothstep,
-            ProfileSpec::Quintic => Self::Quintic,
         }
     }
 }

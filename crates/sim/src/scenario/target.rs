@@ -1,5 +1,9 @@
 //! Desired outputs over time: a constant, a smoothstep ramp, or a sine.
 
+use super::schema::{TargetSpec, TrajectorySpec};
+use super::tasks::check::{finite_all, positive};
+use super::tasks::FieldResult;
+use super::Problem;
 use std::f64::consts::TAU;
 
 /// A desired output `sigma_d(t)` and its time derivative, evaluated without allocating.
@@ -39,6 +43,81 @@ impl Target {
             Target::Ramp { from, .. } => from.len(),
             Target::Sine { center, .. } => center.len(),
         }
+    }
+
+    /// Checks a target as written (`target = ...` of a task): finite values, a ramp's `to` as
+    /// long as its `from` and `t1 > t0`, a sine's positive frequency, and, with `dim`, the
+    /// number of components (`None`: only the robot knows it). Fields are relative to the task
+    /// (`target.t1`).
+    ///
+    /// # Errors
+    /// The field and the problem.
+    pub(crate) fn check(spec: &TargetSpec, dim: Option<usize>) -> FieldResult<Target> {
+        let check_len = |field: &str, v: &[f64], expected: usize| {
+            if v.len() == expected {
+                Ok(())
+            } else {
+                Err((
+                    field.to_owned(),
+                    Problem::Length {
+                        expected,
+                        got: v.len(),
+                    },
+                ))
+            }
+        };
+        let target = match spec {
+            TargetSpec::Constant(v) => {
+                finite_all("target", v)?;
+                Target::Constant(v.clone())
+            }
+            TargetSpec::Trajectory(TrajectorySpec::Ramp { from, to, t0, t1 }) => {
+                finite_all("target.from", from)?;
+                finite_all("target.to", to)?;
+                check_len("target.to", to, from.len())?;
+                finite_all("target.t0", &[*t0])?;
+                if !(t1.is_finite() && t1 > t0) {
+                    return Err(("target.t1".into(), Problem::EmptyRamp { t0: *t0, t1: *t1 }));
+                }
+                Target::Ramp {
+                    from: from.clone(),
+                    to: to.clone(),
+                    t0: *t0,
+                    t1: *t1,
+                }
+            }
+            TargetSpec::Trajectory(TrajectorySpec::Sine {
+                center,
+                amplitude,
+                frequency,
+                phase,
+            }) => {
+                finite_all("target.center", center)?;
+                finite_all("target.amplitude", amplitude)?;
+                check_len("target.amplitude", amplitude, center.len())?;
+                let frequency =
+                    positive(*frequency).map_err(|p| ("target.frequency".to_owned(), p))?;
+                finite_all("target.phase", &[*phase])?;
+                Target::Sine {
+                    center: center.clone(),
+                    amplitude: amplitude.clone(),
+                    frequency,
+                    phase: *phase,
+                }
+            }
+        };
+        if let Some(expected) = dim {
+            if target.dim() != expected {
+                return Err((
+                    "target".into(),
+                    Problem::Length {
+                        expected,
+                        got: target.dim(),
+                    },
+                ));
+            }
+        }
+        Ok(target)
     }
 
     /// The value at time `t` (s).

@@ -3,11 +3,13 @@
 
 use super::schema::{
     ConflictDampingSpec, DampingWord, EventKind, EventSpec, LimitsSpec, RobotSpec, ScenarioFile,
-    TargetSpec, TaskKind, TaskSpec, TrajectorySpec,
+    TaskSpec,
 };
+use super::tasks::check::{finite_all, positive};
+use super::tasks::{FieldResult, TaskKeys};
 use super::{
-    locate, Event, EventAction, Problem, RobotLimits, RobotSource, Scenario, ScenarioError, Target,
-    TaskDef, TaskParams, MAX_STEPS,
+    locate, Event, EventAction, Problem, RobotLimits, RobotSource, Scenario, ScenarioError,
+    TaskDef, MAX_STEPS,
 };
 use cbf_core::ConflictDamping;
 use std::path::PathBuf;
@@ -20,6 +22,14 @@ pub(super) fn parse(
     default_name: &str,
 ) -> Result<Scenario, ScenarioError> {
     let file: ScenarioFile = toml::from_str(text).map_err(|e| syntax_error(text, origin, &e))?;
+    // The keys of each task's kind, read as the file is (type errors before any check).
+    let mut keys = Vec::with_capacity(file.tasks.len());
+    for spec in &file.tasks {
+        keys.push(spec.kind.read(&spec.keys, text).map_err(|e| {
+            let offset = e.offset.unwrap_or(0);
+            syntax_at(text, origin, offset, &e.message)
+        })?);
+    }
     let err = |field: String, problem: Problem| ScenarioError::new(origin, field, problem);
 
     let dt = positive(file.dt).map_err(|p| err("dt".into(), p))?;
@@ -52,8 +62,8 @@ pub(super) fn parse(
         .map_err(|(f, p)| err(format!("robot.limits.{f}"), p))?;
 
     let mut tasks: Vec<TaskDef> = Vec::with_capacity(file.tasks.len());
-    for (i, spec) in file.tasks.iter().enumerate() {
-        let task = task(spec).map_err(|(f, p)| err(format!("tasks[{i}].{f}"), p))?;
+    for (i, (spec, keys)) in file.tasks.iter().zip(keys).enumerate() {
+        let task = task(spec, keys).map_err(|(f, p)| err(format!("tasks[{i}].{f}"), p))?;
         if let Some(first) = tasks.iter().position(|t| t.name == task.name) {
             return Err(err(
                 format!("tasks[{i}].name"),
@@ -98,8 +108,13 @@ pub(super) fn parse(
 
 /// A serde / TOML error as a [`Problem::Syntax`] at the field its span points into.
 fn syntax_error(text: &str, origin: &str, e: &toml::de::Error) -> ScenarioError {
-    let at = locate(text, e.span().map_or(0, |s| s.start));
-    let message = e.message().trim().replace('\n', " ");
+    syntax_at(text, origin, e.span().map_or(0, |s| s.start), e.message())
+}
+
+/// A [`Problem::Syntax`] with serde's `message` at byte `offset` of `text`.
+fn syntax_at(text: &str, origin: &str, offset: usize, message: &str) -> ScenarioError {
+    let at = locate(text, offset);
+    let message = message.trim().replace('\n', " ");
     let message = if message.contains("untagged enum TargetSpec") {
         "expected a list of numbers or a trajectory table (kind = \"ramp\" with from, to, t0, t1, or kind = \"sine\" with center, amplitude, frequency)".to_owned()
     } else {
@@ -115,8 +130,6 @@ fn syntax_error(text: &str, origin: &str, e: &toml::de::Error) -> ScenarioError 
         },
     )
 }
-
-type FieldResult<T> = Result<T, (String, Problem)>;
 
 /// The conflict damping of `conflict_damping` (the field suffix names the bad parameter).
 fn conflict_damping(spec: Option<ConflictDampingSpec>) -> FieldResult<ConflictDamping> {
@@ -138,24 +151,6 @@ fn conflict_damping(spec: Option<ConflictDampingSpec>) -> FieldResult<ConflictDa
         };
         (field, Problem::Controller(e))
     })
-}
-
-fn positive(value: f64) -> Result<f64, Problem> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(Problem::NotPositive { value })
-    }
-}
-
-fn finite_all(field: &str, values: &[f64]) -> FieldResult<()> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err((
-            format!("{field}[{k}]"),
-            Problem::NotFinite { value: values[k] },
-        )),
-        None => Ok(()),
-    }
 }
 
 fn robot(spec: &RobotSpec, base_dir: &std::path::Path) -> FieldResult<(RobotSource, Vec<f64>)> {
@@ -222,7 +217,9 @@ fn valid_name(name: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
-fn task(spec: &TaskSpec) -> FieldResult<TaskDef> {
+/// Checks a task: the keys every task has, then those of its kind ([`super::tasks`]), which
+/// refuses the keys of other kinds.
+fn task(spec: &TaskSpec, keys: TaskKeys) -> FieldResult<TaskDef> {
     if !valid_name(&spec.name) {
         return Err((
             "name".into(),
@@ -231,96 +228,24 @@ fn task(spec: &TaskSpec) -> FieldResult<TaskDef> {
             },
         ));
     }
-    let gain = positive(spec.gain).map_err(|p| ("gain".to_owned(), p))?;
-    let alpha = positive(spec.alpha).map_err(|p| ("alpha".to_owned(), p))?;
+    let gain = positive(spec.gain.unwrap_or(f64::NAN)).map_err(|p| ("gain".to_owned(), p))?;
+    let alpha = positive(spec.alpha.unwrap_or(f64::NAN)).map_err(|p| ("alpha".to_owned(), p))?;
     let kind = spec.kind;
-    let k = kind.as_str();
-    let used: &[&str] = match kind {
-        TaskKind::JointLimits => &[],
-        TaskKind::JointPosture => &["target"],
-        TaskKind::EePosition => &["target", "offset"],
-        TaskKind::VisualPoint => &["target", "camera", "point"],
-        TaskKind::KeepSet => &["center", "radius", "offset"],
-    };
-    let given = [
-        ("target", spec.target.is_some()),
-        ("offset", spec.offset.is_some()),
-        ("camera", spec.camera.is_some()),
-        ("point", spec.point.is_some()),
-        ("center", spec.center.is_some()),
-        ("radius", spec.radius.is_some()),
-    ];
-    if let Some((field, _)) = given.iter().find(|(f, g)| *g && !used.contains(f)) {
-        return Err(((*field).into(), Problem::NotApplicable { kind: k }));
-    }
-    let need = |field: &str, present: bool| {
-        if present {
-            Ok(())
-        } else {
-            Err((field.to_owned(), Problem::Missing { kind: k }))
-        }
-    };
-    let offset = spec.offset.unwrap_or([0.0; 3]);
-    finite_all("offset", &offset)?;
-    let params = match kind {
-        TaskKind::JointLimits => TaskParams::JointLimits,
-        TaskKind::JointPosture => {
-            need("target", spec.target.is_some())?;
-            TaskParams::JointPosture {
-                target: target(spec.target.as_ref(), None)?,
-            }
-        }
-        TaskKind::EePosition => {
-            need("target", spec.target.is_some())?;
-            TaskParams::EePosition {
-                target: target(spec.target.as_ref(), Some(3))?,
-                offset,
-            }
-        }
-        TaskKind::VisualPoint => {
-            need("target", spec.target.is_some())?;
-            need("camera", spec.camera.is_some())?;
-            need("point", spec.point.is_some())?;
-            let camera = spec
-                .camera
-                .as_ref()
-                .map(|c| (c.xyz, c.rpy))
-                .unwrap_or_default();
-            finite_all("camera.xyz", &camera.0)?;
-            finite_all("camera.rpy", &camera.1)?;
-            let point = spec.point.unwrap_or_default();
-            finite_all("point", &point)?;
-            TaskParams::VisualPoint {
-                camera_xyz: camera.0,
-                camera_rpy: camera.1,
-                point,
-                target: target(spec.target.as_ref(), Some(2))?,
-            }
-        }
-        TaskKind::KeepSet => {
-            need("center", spec.center.is_some())?;
-            need("radius", spec.radius.is_some())?;
-            let center = spec.center.unwrap_or_default();
-            finite_all("center", &center)?;
-            let radius =
-                positive(spec.radius.unwrap_or_default()).map_err(|p| ("radius".to_owned(), p))?;
-            TaskParams::KeepSet {
-                center,
-                radius,
-                offset,
-            }
-        }
-    };
-    let safety = spec
-        .safety
-        .unwrap_or(matches!(kind, TaskKind::JointLimits | TaskKind::KeepSet));
-    if matches!(kind, TaskKind::JointLimits) && !safety {
+    let own = kind.keys();
+    if let Some(field) = spec.keys.names().find(|k| !own.contains(k)) {
         return Err((
-            "safety".into(),
+            field.into(),
             Problem::NotApplicable {
-                kind: "joint_limits (always safety-critical)",
+                kind: kind.as_str(),
             },
         ));
+    }
+    let params = keys.check()?;
+    let safety = spec.safety.unwrap_or(kind.default_safety());
+    if let Some(words) = kind.always_safety() {
+        if !safety {
+            return Err(("safety".into(), Problem::NotApplicable { kind: words }));
+        }
     }
     Ok(TaskDef {
         name: spec.name.clone(),
@@ -329,75 +254,6 @@ fn task(spec: &TaskSpec) -> FieldResult<TaskDef> {
         safety,
         kind: params,
     })
-}
-
-/// Checks a target's values and length (`dim`: required length, `None` when only the robot knows).
-fn target(spec: Option<&TargetSpec>, dim: Option<usize>) -> FieldResult<Target> {
-    let spec = spec.ok_or_else(|| ("target".to_owned(), Problem::Missing { kind: "this task" }))?;
-    let check_len = |field: &str, v: &[f64], expected: usize| {
-        if v.len() == expected {
-            Ok(())
-        } else {
-            Err((
-                field.to_owned(),
-                Problem::Length {
-                    expected,
-                    got: v.len(),
-                },
-            ))
-        }
-    };
-    let target = match spec {
-        TargetSpec::Constant(v) => {
-            finite_all("target", v)?;
-            Target::Constant(v.clone())
-        }
-        TargetSpec::Trajectory(TrajectorySpec::Ramp { from, to, t0, t1 }) => {
-            finite_all("target.from", from)?;
-            finite_all("target.to", to)?;
-            check_len("target.to", to, from.len())?;
-            finite_all("target.t0", &[*t0])?;
-            if !(t1.is_finite() && t1 > t0) {
-                return Err(("target.t1".into(), Problem::EmptyRamp { t0: *t0, t1: *t1 }));
-            }
-            Target::Ramp {
-                from: from.clone(),
-                to: to.clone(),
-                t0: *t0,
-                t1: *t1,
-            }
-        }
-        TargetSpec::Trajectory(TrajectorySpec::Sine {
-            center,
-            amplitude,
-            frequency,
-            phase,
-        }) => {
-            finite_all("target.center", center)?;
-            finite_all("target.amplitude", amplitude)?;
-            check_len("target.amplitude", amplitude, center.len())?;
-            let frequency = positive(*frequency).map_err(|p| ("target.frequency".to_owned(), p))?;
-            finite_all("target.phase", &[*phase])?;
-            Target::Sine {
-                center: center.clone(),
-                amplitude: amplitude.clone(),
-                frequency,
-                phase: *phase,
-            }
-        }
-    };
-    if let Some(expected) = dim {
-        if target.dim() != expected {
-            return Err((
-                "target".into(),
-                Problem::Length {
-                    expected,
-                    got: target.dim(),
-                },
-            ));
-        }
-    }
-    Ok(target)
 }
 
 /// Checks the schedule by replaying it on a stack of levels.

@@ -37,7 +37,7 @@ pub use report::{
 
 use crate::limits::{CommandChecker, Peak};
 use crate::scenario::schema::{SpreadSpec, SweepFile};
-use crate::scenario::{Problem, Scenario, ScenarioError, SweepMethod, Target, TaskDef, TaskParams};
+use crate::scenario::{Problem, Scenario, ScenarioError, SweepMethod, Target, TaskDef};
 use crate::simulate::{NoObserver, RunError, RunOptions, Simulation};
 use crate::summary::{chatter_detector, chatter_of, percentiles};
 use std::time::Instant;
@@ -75,15 +75,6 @@ pub struct SweepSpec {
 }
 
 type FieldResult<T> = Result<T, (String, Problem)>;
-
-fn has_target(kind: &TaskParams) -> bool {
-    matches!(
-        kind,
-        TaskParams::JointPosture { .. }
-            | TaskParams::EePosition { .. }
-            | TaskParams::VisualPoint { .. }
-    )
-}
 
 impl SweepSpec {
     /// Checks the file's `[sweep]` table against the tasks; the field of an error is relative to
@@ -125,7 +116,7 @@ impl SweepSpec {
                 let all = non_negative("target_spread", Some(all), 0.0)?;
                 tasks
                     .iter()
-                    .map(|t| if has_target(&t.kind) { all } else { 0.0 })
+                    .map(|t| if t.kind.target().is_some() { all } else { 0.0 })
                     .collect()
             }
             Some(SpreadSpec::PerTask(map)) => {
@@ -135,11 +126,12 @@ impl SweepSpec {
                     let i = tasks.iter().position(|t| &t.name == name).ok_or_else(|| {
                         (key.clone(), Problem::UnknownTask { name: name.clone() })
                     })?;
-                    if !has_target(&tasks[i].kind) {
+                    if tasks[i].kind.target().is_none() {
                         return Err((
                             key,
                             Problem::BadList(format!(
-                                "task '{name}' has no target to perturb (only ee_position, visual_point and joint_posture tasks have one)"
+                                "task '{name}' has no target to perturb (only {} tasks have one)",
+                                crate::scenario::tasks::kinds_with_target()
                             )),
                         ));
                     }
@@ -277,11 +269,8 @@ pub fn draw(scenario: &Scenario, seed: u64) -> Result<(Scenario, Vec<Drawn>), Sc
         drawn.push((format!("q0.{j}"), *q));
     }
     for (task, &spread) in s.tasks.iter_mut().zip(&spec.target_spread) {
-        let target = match &mut task.kind {
-            TaskParams::JointPosture { target }
-            | TaskParams::EePosition { target, .. }
-            | TaskParams::VisualPoint { target, .. } => target,
-            TaskParams::JointLimits | TaskParams::KeepSet { .. } => continue,
+        let Some(target) = task.kind.target_mut() else {
+            continue;
         };
         for c in 0..target.dim() {
             let d = rng.uniform(-spread, spread);

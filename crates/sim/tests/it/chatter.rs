@@ -15,11 +15,11 @@
 use std::time::Instant;
 
 use cbf_core::{ChatterDetector, ConflictDamping};
+use priority::Profile;
 use robot_kin::panda::{ACCELERATION_LIMITS, JERK_LIMITS};
 use sim::build::build;
-use sim::scenario::{
-    default_scenario, Event, EventAction, ProfileSpec, Scenario, Target, TaskDef, TaskParams,
-};
+use sim::scenario::tasks::JointPosture;
+use sim::scenario::{default_scenario, Event, EventAction, Scenario, Target, TaskDef, TaskParams};
 use sim::simulate::RunOptions;
 
 /// The Panda's joint velocity limits, rad/s.
@@ -45,9 +45,9 @@ fn scenario(events: Vec<Event>) -> Scenario {
         gain: 1.0,
         alpha: 1.0,
         safety: false,
-        kind: TaskParams::JointPosture {
+        kind: TaskParams::JointPosture(JointPosture {
             target: Target::Constant(vec![0.3, -0.5, 0.2, -2.0, 0.1, 1.8, 0.5]),
-        },
+        }),
     });
     s.events = events;
     s.duration = 6.0;
@@ -55,7 +55,7 @@ fn scenario(events: Vec<Event>) -> Scenario {
     s
 }
 
-fn ev(t: f64, tau: f64, profile: ProfileSpec, action: EventAction) -> Event {
+fn ev(t: f64, tau: f64, profile: Profile, action: EventAction) -> Event {
     Event {
         t,
         tau,
@@ -74,7 +74,7 @@ fn swap(a: usize, b: usize) -> EventAction {
 
 /// Case A of the issue (chattered from about 1.97 s with `l = 1000` and no cure).
 fn case_a() -> Scenario {
-    use ProfileSpec::{Quintic, Smoothstep};
+    use Profile::{Quintic, Smoothstep};
     scenario(vec![
         ev(0.0, 0.5, Quintic, insert(POSITION, None)),
         ev(0.3, 1.0, Smoothstep, insert(POSTURE, None)),
@@ -85,7 +85,7 @@ fn case_a() -> Scenario {
 
 /// Case B of the issue (`|u|` up to 39 rad/s from about 2.4 s with `l = 1000` and no cure).
 fn case_b() -> Scenario {
-    use ProfileSpec::{Linear, Quintic};
+    use Profile::{Linear, Quintic};
     scenario(vec![
         ev(0.0, 0.5, Linear, insert(VISUAL, None)),
         ev(0.05, 1.0, Linear, insert(POSITION, None)),
@@ -124,11 +124,7 @@ impl Rng {
 /// two tasks on different levels, valid for the stack the earlier events leave.
 fn random_schedule(seed: u64) -> Scenario {
     let mut rng = Rng(seed);
-    let profiles = [
-        ProfileSpec::Linear,
-        ProfileSpec::Smoothstep,
-        ProfileSpec::Quintic,
-    ];
+    let profiles = [Profile::Linear, Profile::Smoothstep, Profile::Quintic];
     let soft = [VISUAL, POSITION, POSTURE];
     let n_events = 4 + rng.below(4);
     // The stack as levels of tasks, highest first.

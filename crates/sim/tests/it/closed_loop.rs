@@ -4,12 +4,13 @@
 //! `rotate` and not with `jump`, agreement of the two backends, determinism, and recovery from a
 //! start outside a joint limit.
 
-use sim::scenario::{default_scenario, Scenario, SwitchSpec};
+use priority::TransitionMethod;
+use sim::scenario::{default_scenario, Scenario};
 use sim::simulate::{run_scenario, NoObserver, RunOptions, RunOutput};
 use sim::trace::Trace;
 use std::path::PathBuf;
 
-fn run(switch: Option<SwitchSpec>, backend: Option<&str>) -> RunOutput {
+fn run(switch: Option<TransitionMethod>, backend: Option<&str>) -> RunOutput {
     let scenario = default_scenario()
         .load()
         .expect("the default scenario parses");
@@ -104,7 +105,7 @@ fn default_scenario_has_the_papers_properties() {
 
 #[test]
 fn jump_breaks_the_pandas_limits() {
-    let out = run(Some(SwitchSpec::Jump), None);
+    let out = run(Some(TransitionMethod::Jump), None);
     assert_eq!(out.summary.franka_limits_ok, Some(false));
     // The built-in Panda without `[robot.limits]`: the general check is the data sheet's.
     assert!(!out.summary.limits_ok);

@@ -5,11 +5,10 @@ use crate::fail::Failure;
 use clap::builder::PossibleValuesParser;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
+use priority::{InsertionForm, TransitionMethod};
 use qp_backends::QpRef;
 use sim::output::Staging;
-use sim::scenario::{
-    embedded, ControllerSpec, InsertionSpec, Scenario, SwitchSpec, DEFAULT_SCENARIO, EMBEDDED,
-};
+use sim::scenario::{embedded, ControllerSpec, Scenario, DEFAULT_SCENARIO, EMBEDDED};
 use sim::simulate::{
     stage_outputs, Observer, OutputOptions, RunError, RunOptions, Simulation, OUTPUT_FILES,
 };
@@ -86,11 +85,11 @@ pub enum Switch {
 
 impl Switch {
     /// The scenario's value of this flag.
-    pub fn spec(self) -> SwitchSpec {
+    pub fn spec(self) -> TransitionMethod {
         match self {
-            Switch::Jump => SwitchSpec::Jump,
-            Switch::Linear => SwitchSpec::Linear,
-            Switch::Rotate => SwitchSpec::Rotate,
+            Switch::Jump => TransitionMethod::Jump,
+            Switch::Linear => TransitionMethod::Linear,
+            Switch::Rotate => TransitionMethod::Rotate,
         }
     }
 }
@@ -133,8 +132,8 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         backend: args.backend.clone(),
         switch: args.switch.map(Switch::spec),
         insertion: args.insertion.map(|i| match i {
-            Insertion::Paper => InsertionSpec::Paper,
-            Insertion::Inert => InsertionSpec::Inert,
+            Insertion::Paper => InsertionForm::Paper,
+            Insertion::Inert => InsertionForm::Inert,
         }),
         controller: args.controller.map(|c| match c {
             ControllerKind::Slack => ControllerSpec::Slack,

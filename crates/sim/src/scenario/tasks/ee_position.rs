@@ -1,0 +1,77 @@
+//! `kind = "ee_position"`: `h = -gain |p - p_d(t)|^2`, m^2, with `p` the point `offset` (m, tip
+//! frame) of the tip and `target` `p_d` (m, base frame; 3 values, a constant or a trajectory).
+
+use super::{check, Builder, FieldResult, Kind};
+use crate::build::{point_on_tip, TaskContext};
+use crate::replay::ReplayFrame;
+use crate::scenario::schema::TargetSpec;
+use crate::scenario::{ScenarioError, Target};
+use cbf_core::robot::FramePosition;
+use serde::Deserialize;
+use serde_json::json;
+
+/// Tip position `p_d(t)` in the base frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EePosition {
+    /// Desired position, m.
+    pub target: Target,
+    /// Controlled point in the tip frame, m.
+    pub offset: [f64; 3],
+}
+
+/// The keys of an `ee_position` task.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Keys {
+    /// Desired position, m, base frame (3 values); constant or a trajectory.
+    pub target: Option<TargetSpec>,
+    /// The controlled point in the tip frame, m (default the tip frame's origin).
+    pub offset: Option<[f64; 3]>,
+}
+
+impl Kind for EePosition {
+    const WORD: &'static str = "ee_position";
+    const HAS_TARGET: bool = true;
+    type Keys = Keys;
+
+    fn check(keys: Keys) -> FieldResult<Self> {
+        let offset = keys.offset.unwrap_or([0.0; 3]);
+        check::finite_all("offset", &offset)?;
+        let target = check::required("target", keys.target, Self::WORD)?;
+        Ok(Self {
+            target: Target::check(&target, Some(3))?,
+            offset,
+        })
+    }
+
+    fn h_unit(&self) -> &'static str {
+        "m^2"
+    }
+
+    fn target(&self) -> Option<&Target> {
+        Some(&self.target)
+    }
+
+    fn target_mut(&mut self) -> Option<&mut Target> {
+        Some(&mut self.target)
+    }
+
+    fn add_to(&self, cx: &TaskContext<'_>, builder: Builder) -> Result<Builder, ScenarioError> {
+        let gamma = cx.gamma()?;
+        let frame = point_on_tip(cx.chain, &self.offset);
+        let barrier = cx.tracking(&self.target)?;
+        Ok(cx.add(
+            builder,
+            cx.criticality(FramePosition::new(frame), barrier, gamma),
+        ))
+    }
+
+    /// The target (`target`) and the controlled point (`point`).
+    fn replay_frame(&self, frame: &mut ReplayFrame<'_>) {
+        let mut p = [0.0; 3];
+        self.target.value_at(frame.t, &mut p);
+        frame.push("target", json!(p.map(crate::replay::r6)));
+        let at = frame.pose(&point_on_tip(frame.chain, &self.offset));
+        frame.push("point", crate::replay::point(&at.translation.vector));
+    }
+}
