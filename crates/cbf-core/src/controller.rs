@@ -15,6 +15,7 @@ use crate::error::{
     all_finite, check_finite_eval, check_positive, first_non_finite, ConfigError, EvalError,
     StepError, TargetError,
 };
+use crate::input_limits::InputLimits;
 use crate::report::{FallbackReason, RowsView, StepInfo, StepOutcome, TaskReport};
 use crate::system::{ControlAffine, Structure};
 use crate::task::{Criticality, Task, TaskRowsMut};
@@ -29,6 +30,7 @@ pub struct ControllerBuilder<S> {
     slack_weight: f64,
     conflict_damping: ConflictDamping,
     input_weights: Option<Vec<f64>>,
+    input_limits: Option<InputLimits>,
     check_time: f64,
     time_solves: bool,
     warm_start: bool,
@@ -44,6 +46,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             slack_weight: 1.0,
             conflict_damping: ConflictDamping::recommended(),
             input_weights: None,
+            input_limits: None,
             check_time: 0.0,
             time_solves: false,
             warm_start: true,
@@ -86,6 +89,15 @@ impl<S: ControlAffine> ControllerBuilder<S> {
     /// A diagonal input weight `W` (length `n_u`, entries > 0) of the cost `u' W u + l |delta|^2`.
     pub fn input_weights(mut self, w: impl Into<Vec<f64>>) -> Self {
         self.input_weights = Some(w.into());
+        self
+    }
+
+    /// Hard bounds `|u_i| <= max_i` on the input ([`InputLimits`]; for the velocity-resolved
+    /// arm, joint velocity limits), merged with the single-input safety bounds at every step
+    /// (docs/method.md#input-limits). Their length is checked against `n_u` by
+    /// [`ControllerBuilder::build`].
+    pub fn input_limits(mut self, limits: InputLimits) -> Self {
+        self.input_limits = Some(limits);
         self
     }
 
@@ -148,6 +160,15 @@ impl<S: ControlAffine> ControllerBuilder<S> {
         }
         for &w in &input_weights {
             check_positive("input weight", w)?;
+        }
+        if let Some(limits) = &self.input_limits {
+            if limits.max().len() != n_u {
+                return Err(ConfigError::Dimension {
+                    what: "input limits",
+                    expected: n_u,
+                    got: limits.max().len(),
+                });
+            }
         }
         self.check_names()?;
 
@@ -276,7 +297,7 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                 g[qp_row * n_z + n_u + s] = -1.0;
             }
         }
-        let has_bounds = !bound_rows.is_empty();
+        let has_bounds = !bound_rows.is_empty() || self.input_limits.is_some();
         let insertion = prioritization.insertion_form();
         let soft_rows: Vec<SoftRow> = (layout.iter())
             .filter_map(|lay| lay.soft.map(|slack| (lay.rows.clone(), slack)))
@@ -338,6 +359,8 @@ impl<S: ControlAffine> ControllerBuilder<S> {
             delta: vec![0.0; n_soft],
             warm,
             warm_valid: false,
+            input_limits: self.input_limits.take(),
+            has_bounds,
         })
     }
 
@@ -488,6 +511,10 @@ pub struct Controller<S, Q, P> {
     delta: Vec<f64>,
     warm: WarmMode,
     warm_valid: bool,
+    /// The hard bounds on `u`, if any.
+    pub(crate) input_limits: Option<InputLimits>,
+    /// Whether the QP has variable bounds (single-input safety rows or input limits).
+    pub(crate) has_bounds: bool,
 }
 
 impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
@@ -817,7 +844,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             }
             self.k_rows_stale = false;
         }
-        if self.bound_rows.is_empty() {
+        if !self.has_bounds {
             return Ok(());
         }
         safety_bounds(
@@ -826,13 +853,17 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             &self.bound_rows,
             &mut self.lb[..n_u],
             &mut self.ub[..n_u],
-        )
+        )?;
+        if let Some(limits) = &self.input_limits {
+            limits.clip(&mut self.lb[..n_u], &mut self.ub[..n_u]);
+        }
+        Ok(())
     }
 
     fn solve(&mut self) -> Result<qp_backends::QpInfo, QpError> {
         let n_z = self.n_u + self.n_soft;
         let m = self.n_dense + self.n_k;
-        let has_bounds = !self.bound_rows.is_empty();
+        let has_bounds = self.has_bounds;
         let qp = QpRef {
             p: RowMajor::new("P", &self.p, n_z, n_z)?,
             q: &self.q,
@@ -913,6 +944,18 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             self.damping_time = None;
             self.slack_columns_stale = true;
         }
+    }
+
+    /// The hard input bounds given to the builder ([`ControllerBuilder::input_limits`]).
+    pub fn input_limits(&self) -> Option<&InputLimits> {
+        self.input_limits.as_ref()
+    }
+
+    /// The smallest margin of the last command to the input limits, `min_i (max_i - |u_i|)`
+    /// (units of `u`: rad/s for the arm's joint velocities; the trace's `h` of a
+    /// `velocity_limits` task), computed when asked. `None` without input limits.
+    pub fn input_limit_margin(&self) -> Option<f64> {
+        self.input_limits.as_ref().map(|l| l.margin(&self.u))
     }
 
     /// The slack weight `l` given to the builder.
@@ -998,7 +1041,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     pub fn last_qp(&self) -> QpRef<'_> {
         let n_z = self.n_u + self.n_soft;
         let m = self.n_dense + self.n_k;
-        let has_bounds = !self.bound_rows.is_empty();
+        let has_bounds = self.has_bounds;
         QpRef {
             p: RowMajor::new("P", &self.p, n_z, n_z).expect("sized at build"),
             q: &self.q,

@@ -147,6 +147,15 @@ pub enum ConfigError {
         /// `"no soft task of the controller"` or `"ranked twice"`.
         why: &'static str,
     },
+    /// An entry of [`crate::InputLimits`] that is not a bound: NaN, zero, negative or `-inf`
+    /// (every entry must be `> 0`; `+inf` leaves its input unbounded).
+    #[error("input limit [{index}] must be > 0 (+inf for none), got {value}")]
+    InputLimit {
+        /// The input's index.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
     /// The QP backend refused its setup.
     #[error("QP backend: {0}")]
     Solver(#[from] QpError),
@@ -225,6 +234,16 @@ pub enum EvalError {
     #[cfg(feature = "robot")]
     #[error("kinematics: {0}")]
     Kinematics(#[from] robot_kin::KinError),
+    /// The point a field of view must keep in its cone is at the camera centre (closer than
+    /// `min`, m): the direction of the ray to it is undefined.
+    #[cfg(feature = "robot")]
+    #[error("the point is {distance} m from the camera centre (at least {min} m needed): the ray to it has no direction")]
+    PointAtCamera {
+        /// The distance from the camera centre to the point, m.
+        distance: f64,
+        /// The smallest distance allowed, m ([`crate::robot::MIN_RAY_LENGTH`]).
+        min: f64,
+    },
     /// The kinematics cache was read before `prepare` filled it.
     #[error("the system's kinematics were read before prepare(x) was called")]
     NotPrepared,

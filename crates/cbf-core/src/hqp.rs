@@ -9,10 +9,11 @@
 //!   s.t. a_r . u >= b_r                      every safety row (hard at every level)
 //!        a_r . u >= b_r - delta_j* - eps     every row of every task j of a level above
 //!        a_r . u + delta_i >= b_r            every row of every task i of level k
+//!        lb <= u <= ub                       the single-input safety bounds and the input limits
 //! ```
 //!
-//! with one slack per task and the same trade of `|u|_W^2` against `l |delta|^2` as the slack
-//! controller (eq. 13), so that only the priority mechanism differs, and `delta_j*` the slacks the
+//! (`lb`, `ub` merged as in the slack controller: [`crate::InputLimits`]), with one slack per
+//! task and the same trade of `|u|_W^2` against `l |delta|^2` as the slack controller (eq. 13), so that only the priority mechanism differs, and `delta_j*` the slacks the
 //! levels above found (`eps = 1e-9 (1 + |b_r|)` keeps the next level feasible under the
 //! solver's tolerance): each level is optimised while the levels above keep their optimum,
 //! and the command is the last level's `u`. Tasks not in the hierarchy are not in any QP, and a
@@ -251,6 +252,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> HqpController<S, Q, P> {
         ) {
             return Ok(self.fallback(x, reason, 0, Duration::ZERO));
         }
+        if let Some(limits) = &inner.input_limits {
+            limits.clip(&mut self.lb, &mut self.ub);
+        }
         let (mut iterations, mut solve_time) = (0, Duration::ZERO);
         for k in 0..self.levels.len() {
             let level = &mut self.levels[k];
@@ -287,7 +291,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> HqpController<S, Q, P> {
             }
             level.lb[..n_u].copy_from_slice(&self.lb);
             level.ub[..n_u].copy_from_slice(&self.ub);
-            let has_bounds = !inner.bound_rows.is_empty();
+            let has_bounds = inner.has_bounds;
             let m = level.h.len();
             let qp = QpRef {
                 p: RowMajor::new("P", &level.p, n_z, n_z).expect("sized by set_levels"),

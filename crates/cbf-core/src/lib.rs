@@ -7,9 +7,14 @@ mod class_k;
 mod conflict;
 mod controller;
 mod error;
+#[cfg(feature = "robot")]
+mod field_of_view;
 mod hqp;
+mod input_limits;
 mod joint_limits;
 mod output;
+#[cfg(feature = "robot")]
+mod pose;
 mod report;
 #[cfg(feature = "robot")]
 pub mod robot;
@@ -25,6 +30,7 @@ pub use conflict::{Conflict, ConflictDamping};
 pub use controller::{Controller, ControllerBuilder};
 pub use error::{ConfigError, EvalError, SetTargetError, StepError, TargetError};
 pub use hqp::HqpController;
+pub use input_limits::InputLimits;
 pub use joint_limits::JointLimits;
 pub use output::{AffineOutput, Output, StateSelection};
 pub use report::{FallbackReason, StepInfo, StepOutcome, TaskReport};

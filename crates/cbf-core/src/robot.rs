@@ -12,7 +12,14 @@
 //!   world point (base frame, m) seen by a [`Camera`], with the image Jacobian
 //!   `ds/dq = L_s blockdiag(R_cw, R_cw) J_c` (docs/method.md#visual-servoing-of-a-point-feature), 2 x n. A point at or behind the
 //!   camera plane is an [`EvalError::Kinematics`] error at step time.
-//! * [`joint_limits`]: the joint-limit task from the chain's URDF limits.
+//! * [`FrameOrientation`], [`FramePose`]: a frame's orientation, or its position and
+//!   orientation, driven to a target given in roll, pitch and yaw (one row each,
+//!   `h = -gain theta^2`, `h = -gain (w_p |p - p_d|^2 + w_R theta^2)`).
+//! * [`FieldOfView`]: a world point kept inside a cone around a camera's optical axis.
+//! * [`joint_limits`]: the joint-limit task from the chain's URDF limits; [`velocity_limits`]:
+//!   its joint velocity limits as [`InputLimits`] (bounds of the QP, not a task).
+//!
+//! (docs/method.md#orientation-pose-and-field-of-view, docs/method.md#input-limits)
 
 use std::cell::RefCell;
 
@@ -21,8 +28,11 @@ use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
 use crate::class_k::ClassK;
 use crate::error::{check_finite, ConfigError, EvalError};
+pub use crate::field_of_view::{FieldOfView, MIN_RAY_LENGTH};
+use crate::input_limits::InputLimits;
 use crate::joint_limits::JointLimits;
 use crate::output::Output;
+pub use crate::pose::{FrameOrientation, FramePose};
 use crate::system::{ControlAffine, Structure};
 
 /// A serial-chain arm under velocity control, with its per-step kinematics cache.
@@ -73,7 +83,7 @@ impl RobotSystem {
     }
 
     /// Checks that `frame` belongs to this system's chain (frames carry their chain's identity).
-    fn check_frame(&self, frame: &Frame, what: &'static str) -> Result<(), ConfigError> {
+    pub(crate) fn check_frame(&self, frame: &Frame, what: &'static str) -> Result<(), ConfigError> {
         match self.cache.pose(frame) {
             Ok(_) => Ok(()),
             Err(_) => Err(ConfigError::ForeignChain { what }),
@@ -156,6 +166,18 @@ pub fn joint_limits(
     gamma: ClassK,
 ) -> Result<JointLimits, ConfigError> {
     JointLimits::new(chain.lower_limits(), chain.upper_limits(), gamma_t, gamma)
+}
+
+/// The joint velocity limits of `chain` (its URDF `velocity` limits, rad/s or m/s; `+inf` for a
+/// joint without one) times `scale` in `(0, 1]`, as hard bounds on `q'`
+/// ([`crate::ControllerBuilder::input_limits`]). The built-in Panda's: 2.175 rad/s for joints 1
+/// to 4, 2.61 for 5 to 7.
+///
+/// # Errors
+/// [`ConfigError::OutOfRange`] for a `scale` outside `(0, 1]`; [`ConfigError::InputLimit`]
+/// for a limit that is not `> 0` (a chain never holds one).
+pub fn velocity_limits(chain: &SerialChain, scale: f64) -> Result<InputLimits, ConfigError> {
+    InputLimits::new(chain.velocity_limits())?.scaled(scale)
 }
 
 /// The position of a frame's origin in the base frame (m), `J` the linear rows of its geometric
