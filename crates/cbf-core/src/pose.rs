@@ -25,7 +25,7 @@ use crate::task::{Criticality, Task, TaskRowsMut};
 
 /// The rotation `Rz(yaw) Ry(pitch) Rx(roll)` of the URDF's `rpy` (rad), mapping the rotated
 /// frame's axes to the base axes.
-pub(crate) fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
+pub fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
     let (sr, cr) = rpy[0].sin_cos();
     let (sp, cp) = rpy[1].sin_cos();
     let (sy, cy) = rpy[2].sin_cos();
@@ -46,7 +46,7 @@ pub(crate) fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
 /// move at `rates = (roll', pitch', yaw')` (rad/s):
 /// `omega = yaw' z + pitch' Rz(yaw) y + roll' Rz(yaw) Ry(pitch) x`, that is
 /// `(cy cp roll' - sy pitch', sy cp roll' + cy pitch', -sp roll' + yaw')`.
-pub(crate) fn rpy_rates_to_omega(rpy: [f64; 3], rates: [f64; 3]) -> Vector3<f64> {
+pub fn rpy_rates_to_omega(rpy: [f64; 3], rates: [f64; 3]) -> Vector3<f64> {
     let (sp, cp) = rpy[1].sin_cos();
     let (sy, cy) = rpy[2].sin_cos();
     let [dr, dp, dy] = rates;
@@ -67,7 +67,7 @@ pub(crate) fn rpy_rates_to_omega(rpy: [f64; 3], rates: [f64; 3]) -> Vector3<f64>
 /// `n n^T = (sym(R_d^T R) - cos(theta) I) / (1 - cos(theta))` (its largest diagonal entry's
 /// column, normalised), with the sign of `v`. At `theta = pi` exactly (`v = 0`) both signs are
 /// rotations by pi and one of them is returned: never NaN.
-pub(crate) fn rotation_error(r: &Matrix3<f64>, r_d: &Matrix3<f64>) -> (f64, Vector3<f64>) {
+pub fn orientation_error(r: &Matrix3<f64>, r_d: &Matrix3<f64>) -> (f64, Vector3<f64>) {
     let re = r_d.transpose() * r;
     let v = 0.5
         * Vector3::new(
@@ -285,7 +285,7 @@ impl<T: Target + Send> Task<RobotSystem> for FrameOrientation<T> {
         let pose = cache.pose(&self.frame)?;
         cache.jacobian(&self.frame, &mut self.jacobian)?;
         let (rpy, rates, moving) = read_target::<3>(&self.target, t, "orientation target")?;
-        let (theta, re) = rotation_error(pose.rotation.matrix(), self.desired.rotation(rpy));
+        let (theta, re) = orientation_error(pose.rotation.matrix(), self.desired.rotation(rpy));
         let slope = -2.0 * self.gain;
         rows.h[0] = -self.gain * theta * theta;
         for (j, d) in rows.dh_dx.iter_mut().enumerate() {
@@ -410,7 +410,7 @@ impl<T: Target + Send> Task<RobotSystem> for FramePose<T> {
         cache.jacobian(&self.frame, &mut self.jacobian)?;
         let (target, velocity, moving) = read_target::<6>(&self.target, t, "pose target")?;
         let rpy = [target[3], target[4], target[5]];
-        let (theta, re) = rotation_error(pose.rotation.matrix(), self.desired.rotation(rpy));
+        let (theta, re) = orientation_error(pose.rotation.matrix(), self.desired.rotation(rpy));
         let ep = pose.translation.vector - Vector3::new(target[0], target[1], target[2]);
         let (wp, wr) = (self.position_weight, self.orientation_weight);
         rows.h[0] = -self.gain * (wp * ep.norm_squared() + wr * theta * theta);
@@ -463,7 +463,7 @@ mod tests {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.8, 0.5));
         for theta in [0.0, 1e-9, 0.3, 1.0, 1.5, 1.6, 2.5, 3.0, 3.14] {
             let r = r_d * Rotation3::from_axis_angle(&axis, theta).matrix();
-            let (got, e) = rotation_error(&r, &r_d);
+            let (got, e) = orientation_error(&r, &r_d);
             assert!((got - theta).abs() < 1e-12, "{theta}: {got}");
             assert!(
                 (e - r_d * axis.into_inner() * theta).norm() < 1e-12,

@@ -32,7 +32,9 @@ pub use crate::field_of_view::{FieldOfView, MIN_RAY_LENGTH};
 use crate::input_limits::InputLimits;
 use crate::joint_limits::JointLimits;
 use crate::output::Output;
-pub use crate::pose::{FrameOrientation, FramePose};
+pub use crate::pose::{
+    orientation_error, rpy_matrix, rpy_rates_to_omega, FrameOrientation, FramePose,
+};
 use crate::system::{ControlAffine, Structure};
 
 /// A serial-chain arm under velocity control, with its per-step kinematics cache.

@@ -20,6 +20,7 @@ mod insertion;
 mod jacobians;
 mod live_loop;
 mod no_alloc;
+mod pose_tasks;
 mod proptest_feasible;
 mod robot;
 mod section_iii_d;
