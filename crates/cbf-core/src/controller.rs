@@ -544,6 +544,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                     && first_non_finite(&self.solution.x).is_none() =>
             {
                 self.u.copy_from_slice(&self.solution.x[..self.n_u]);
+                if let Some(limits) = &self.input_limits {
+                    // The backend meets bounds to its tolerance: the limits hold exactly.
+                    limits.clamp(&mut self.u);
+                }
                 for ((d, &sigma), &scale) in self
                     .delta
                     .iter_mut()

@@ -317,6 +317,9 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> HqpController<S, Q, P> {
                         self.delta[i] = x_level[n_u + s];
                     }
                     self.u.copy_from_slice(&x_level[..n_u]);
+                    if let Some(limits) = &inner.input_limits {
+                        limits.clamp(&mut self.u);
+                    }
                 }
                 Ok(info) => {
                     let reason = if info.status == QpStatus::Optimal {

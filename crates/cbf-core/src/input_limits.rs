@@ -19,7 +19,9 @@ use crate::error::ConfigError;
 /// (`q` outside its limits, recovering) it is clipped to the limit: the joint returns at full
 /// speed, the velocity limit is never broken and the step never falls back for it. With `q`
 /// inside its limits `u = 0` meets every bound, so the limits never make a QP infeasible that
-/// was feasible without them (docs/method.md#input-limits).
+/// was feasible without them (docs/method.md#input-limits). The solved command is clamped into
+/// `[-max_i, max_i]` (a backend meets bounds to its tolerance, about 1e-9), so the limits hold
+/// exactly.
 ///
 /// An entry `+inf` leaves its input unbounded (a continuous joint whose URDF gives no velocity
 /// limit: `InputLimits::new(chain.velocity_limits())` works for any chain).
@@ -75,6 +77,16 @@ impl InputLimits {
             .iter()
             .zip(u)
             .fold(f64::INFINITY, |margin, (m, u)| margin.min(m - u.abs()))
+    }
+
+    /// Clamps a command into `[-max_i, max_i]`: the controller's last act on a solved step, since
+    /// a backend meets its bounds to its tolerance only (the active-set solver's `1e-9`
+    /// relative, Clarabel's about `1e-8`).
+    #[inline]
+    pub(crate) fn clamp(&self, u: &mut [f64]) {
+        for (u, &m) in u.iter_mut().zip(&self.max) {
+            *u = u.clamp(-m, m);
+        }
     }
 
     /// Clamps the bounds `lb`, `ub` (length of the limits) into `[-max_i, max_i]`.

@@ -16,6 +16,7 @@ mod bad_input;
 mod closed_loop;
 mod deep_stacks;
 mod diagnostics;
+mod input_limits;
 mod insertion;
 mod jacobians;
 mod live_loop;

@@ -103,3 +103,83 @@ fn robot_step_does_not_allocate() {
         }
     }
 }
+
+/// The tasks of issue 16 on the Panda: a pose task on the flange, an orientation task on link 6
+/// with a moving target, a field-of-view keep-set (safety) and the joint limits, with the
+/// joint velocity limits as input bounds: no step allocates, nor does setting the pose target
+/// or reading the input-limit margin.
+#[cfg(feature = "robot")]
+#[test]
+fn robot_step_with_pose_orientation_field_of_view_and_input_limits_does_not_allocate() {
+    use cbf_core::robot::{
+        joint_limits, velocity_limits, FieldOfView, FrameOrientation, FramePose, RobotSystem,
+    };
+    use cbf_core::{Criticality, FixedTarget, FnTarget};
+    use robot_kin::{panda, Camera};
+    assert!(test_kit::allocator_is_counting());
+    let system = RobotSystem::panda();
+    let chain = system.chain().clone();
+    let gamma = ClassK::linear(1.0).unwrap();
+    let pose = FramePose::new(
+        chain.tip_frame(),
+        1.0,
+        10.0,
+        1.0,
+        FixedTarget::new([0.4, 0.1, 0.5, 3.1, 0.1, 0.0]).unwrap(),
+        gamma.clone(),
+        Criticality::Soft,
+    )
+    .unwrap();
+    let moving = FnTarget::new(3, |t, p, v| {
+        p.copy_from_slice(&[3.0, 0.2 * t.sin(), 0.5]);
+        v.copy_from_slice(&[0.0, 0.2 * t.cos(), 0.0]);
+    });
+    let orientation = FrameOrientation::new(
+        chain.link_frame("panda_link6").unwrap(),
+        0.5,
+        moving,
+        gamma.clone(),
+        Criticality::Soft,
+    )
+    .unwrap();
+    let fov = FieldOfView::new(
+        Camera::new(chain.tip_frame()),
+        [0.35, 0.05, 0.05],
+        1.2,
+        1.0,
+        ClassK::linear(5.0).unwrap(),
+        Criticality::Safety,
+    )
+    .unwrap();
+    let limits = joint_limits(&chain, 1.0, ClassK::linear(10.0).unwrap()).unwrap();
+    let mut ctl = ControllerBuilder::new(system)
+        .task("limits", limits)
+        .task("fov", fov)
+        .task("pose", pose)
+        .task("orientation", orientation)
+        .input_limits(velocity_limits(&chain, 0.5).unwrap())
+        .build::<ActiveSetSolver, _>(
+            ConstPriority::chain(&[0, 1], 2, 10.0).named(&["pose", "orientation"]),
+            Default::default(),
+        )
+        .unwrap();
+    let mut q = panda::READY;
+    ctl.step(&q, 0.0).unwrap();
+    for k in 1..200 {
+        let t = k as f64 * 1e-3;
+        let ((), n) = test_kit::allocations_during(|| {
+            let target = [0.4, 0.1 + 0.05 * t, 0.5, 3.1, 0.1, 0.0];
+            ctl.set_target("pose", &target, None).unwrap();
+        });
+        assert_eq!(n, 0, "set_target before step {k} allocated {n} times");
+        let (info, n) = test_kit::allocations_during(|| ctl.step(&q, t).unwrap());
+        assert_eq!(n, 0, "robot step {k} allocated {n} times");
+        assert!(info.is_solved(), "step {k}: {info:?}");
+        let (margin, n) = test_kit::allocations_during(|| ctl.input_limit_margin());
+        assert_eq!(n, 0);
+        assert!(margin.unwrap() >= 0.0);
+        for (qi, ui) in q.iter_mut().zip(ctl.u()) {
+            *qi += 1e-3 * ui;
+        }
+    }
+}
