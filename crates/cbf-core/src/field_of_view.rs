@@ -123,8 +123,7 @@ impl Task<RobotSystem> for FieldOfView {
         let pose = cache.pose(frame)?;
         let ray = self.point - pose.translation.vector;
         let distance = ray.norm();
-        // `!(>=)` also catches a NaN distance.
-        if !(distance >= MIN_RAY_LENGTH) {
+        if distance.is_nan() || distance < MIN_RAY_LENGTH {
             return Err(EvalError::PointAtCamera {
                 distance,
                 min: MIN_RAY_LENGTH,

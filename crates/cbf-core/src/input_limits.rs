@@ -38,7 +38,7 @@ impl InputLimits {
     /// [`ConfigError::InputLimit`] for an entry that is NaN, `<= 0` or `-inf`.
     pub fn new(max: impl Into<Vec<f64>>) -> Result<Self, ConfigError> {
         let max = max.into();
-        match max.iter().position(|&m| !(m > 0.0)) {
+        match max.iter().position(|&m| m.is_nan() || m <= 0.0) {
             Some(index) => Err(ConfigError::InputLimit {
                 index,
                 value: max[index],

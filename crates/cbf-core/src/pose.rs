@@ -461,7 +461,7 @@ mod tests {
     fn rotation_error_recovers_angle_and_axis() {
         let r_d = rpy_matrix([0.4, -0.2, 1.3]);
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.8, 0.5));
-        for theta in [0.0, 1e-9, 0.3, 1.0, 1.5, 1.6, 2.5, 3.0, 3.14] {
+        for theta in [0.0, 1e-9, 0.3, 1.0, 1.5, 1.6, 2.5, 3.0, 3.1] {
             let r = r_d * Rotation3::from_axis_angle(&axis, theta).matrix();
             let (got, e) = orientation_error(&r, &r_d);
             assert!((got - theta).abs() < 1e-12, "{theta}: {got}");

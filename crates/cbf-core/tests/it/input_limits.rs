@@ -194,7 +194,7 @@ mod panda {
         q[3] = 0.1; // above -0.0698
         q[5] = -0.2; // below -0.0175
         let limits = velocity_limits(RobotSystem::panda().chain(), 1.0).unwrap();
-        let target = [0.4, 0.0, 0.5, 3.14, 0.0, 0.0];
+        let target = [0.4, 0.0, 0.5, 3.1, 0.0, 0.0];
         let mut free = arm::<ActiveSetSolver>(None, target);
         assert!(free.step(&q, 0.0).unwrap().is_solved());
         assert!(free.u()[3] < -2.175 && free.u()[5] > 2.61, "{:?}", free.u());
