@@ -373,6 +373,11 @@ impl TaskContext<'_> {
         Tracking::new(self.task.gain, target).map_err(|e| self.bad("target", e))
     }
 
+    /// The target of a task (settable when the context says; see [`controller_builder`]).
+    pub fn target(&self, target: &Target) -> Result<TaskTarget, ScenarioError> {
+        task_target(target, self.settable_targets).map_err(|e| self.bad("target", e))
+    }
+
     /// The task, safety-critical or soft as the scenario says.
     pub fn criticality<O, B: Barrier>(
         &self,
@@ -381,6 +386,21 @@ impl TaskContext<'_> {
         gamma: ClassK,
     ) -> CbfTask<O, B> {
         criticality(self.task.safety, output, barrier, gamma)
+    }
+
+    /// The frame of `link` (the tip when `None`) moved by `offset` (m, in the link frame): a
+    /// link that is not on the chain is an error naming the task's `link`.
+    pub fn frame_on(&self, link: Option<&str>, offset: &[f64; 3]) -> Result<Frame, ScenarioError> {
+        frame_on_link(self.chain, link, offset).map_err(|p| self.error("link", p))
+    }
+
+    /// The criticality of the task (its `safety`).
+    pub fn criticality_word(&self) -> cbf_core::Criticality {
+        if self.task.safety {
+            cbf_core::Criticality::Safety
+        } else {
+            cbf_core::Criticality::Soft
+        }
     }
 
     /// `builder` with the task added under its name.
@@ -408,6 +428,8 @@ fn task_target(target: &Target, settable: bool) -> Result<TaskTarget, cbf_core::
 pub(crate) enum TaskTarget {
     Scenario(Target),
     Settable(FixedTarget),
+    /// A pose's position (3) then roll, pitch, yaw (3), one of them moving.
+    Pose(Box<(Target, Target)>),
 }
 
 impl cbf_core::Target for TaskTarget {
@@ -415,18 +437,27 @@ impl cbf_core::Target for TaskTarget {
         match self {
             TaskTarget::Scenario(t) => cbf_core::Target::dim(t),
             TaskTarget::Settable(t) => t.dim(),
+            TaskTarget::Pose(pose) => pose.0.dim() + pose.1.dim(),
         }
     }
     fn at(&self, t: f64, position: &mut [f64], velocity: &mut [f64]) {
         match self {
             TaskTarget::Scenario(x) => cbf_core::Target::at(x, t, position, velocity),
             TaskTarget::Settable(x) => x.at(t, position, velocity),
+            TaskTarget::Pose(pose) => {
+                let k = pose.0.dim();
+                let (p, r) = position.split_at_mut(k);
+                let (v, w) = velocity.split_at_mut(k);
+                cbf_core::Target::at(&pose.0, t, p, v);
+                cbf_core::Target::at(&pose.1, t, r, w);
+            }
         }
     }
     fn constant(&self) -> Option<&[f64]> {
         match self {
             TaskTarget::Scenario(t) => cbf_core::Target::constant(t),
             TaskTarget::Settable(t) => t.constant(),
+            TaskTarget::Pose(_) => None,
         }
     }
     fn set(
@@ -437,6 +468,7 @@ impl cbf_core::Target for TaskTarget {
         match self {
             TaskTarget::Scenario(t) => cbf_core::Target::set(t, position, velocity),
             TaskTarget::Settable(t) => t.set(position, velocity),
+            TaskTarget::Pose(pose) => cbf_core::Target::set(&mut pose.0, position, velocity),
         }
     }
 }
@@ -447,6 +479,31 @@ pub(crate) fn point_on_tip(chain: &SerialChain, offset: &[f64; 3]) -> Frame {
         Translation3::new(offset[0], offset[1], offset[2]),
         Rotation3::identity(),
     ))
+}
+
+/// The frame of `link` of `chain` (the tip when `None`) moved by `offset` (m, link frame).
+///
+/// # Errors
+/// [`Problem::UnknownLink`] (listing the chain's links) for a link that is not on the chain.
+pub(crate) fn frame_on_link(
+    chain: &SerialChain,
+    link: Option<&str>,
+    offset: &[f64; 3],
+) -> Result<Frame, Problem> {
+    let Some(link) = link else {
+        return Ok(point_on_tip(chain, offset));
+    };
+    let offset = IsometryMatrix3::from_parts(
+        Translation3::new(offset[0], offset[1], offset[2]),
+        Rotation3::identity(),
+    );
+    chain.frame(link, offset).map_err(|e| match e {
+        robot_kin::ModelError::LinkNotOnChain { .. } => Problem::UnknownLink {
+            name: link.to_owned(),
+            links: chain.link_names().collect::<Vec<_>>().join(", "),
+        },
+        other => Problem::Urdf(other),
+    })
 }
 
 /// The camera of a visual task: mounted at `xyz` (m), `rpy` (rad) in the tip frame.

@@ -146,6 +146,10 @@ pub struct Simulation<'s> {
     k: usize,
     non_optimal_steps: usize,
     first_fallback: Option<Fallback>,
+    /// The scenario task of each of the controller's tasks (report order).
+    task_of_report: Vec<usize>,
+    /// The scenario tasks that are input bounds (their `h` is the input limit margin).
+    margin_tasks: Vec<usize>,
     /// The strongest conflict so far: time, task, the task it is against, cos, measure, slack
     /// weight (indices, so that a step allocates nothing).
     worst_conflict: Option<(f64, usize, usize, f64, f64, f64)>,
@@ -189,7 +193,11 @@ impl<'s> Simulation<'s> {
         let n = scenario.q0.len();
         let names: Vec<String> = scenario.tasks.iter().map(|t| t.name.clone()).collect();
         let m = names.len();
+        let (bounds, tasks): (Vec<usize>, Vec<usize>) =
+            (0..m).partition(|&i| !scenario.tasks[i].kind.kind().is_task());
         Ok(Self {
+            task_of_report: tasks,
+            margin_tasks: bounds,
             scenario,
             built,
             timing: options.timing,
@@ -294,9 +302,10 @@ impl<'s> Simulation<'s> {
             controller.measure_conflicts();
         }
         let controller = hierarchy.map_or(&*controller, |h| h.controller());
-        for (i, report) in controller.reports().enumerate() {
+        for (r, report) in controller.reports().enumerate() {
+            let i = self.task_of_report[r];
             self.h[i] = report.h_min();
-            self.delta[i] = hierarchy.map_or(report.delta, |h| h.delta(i));
+            self.delta[i] = hierarchy.map_or(report.delta, |h| h.delta(r));
             if hierarchy.is_some() {
                 continue;
             }
@@ -314,6 +323,18 @@ impl<'s> Simulation<'s> {
             0.0
         };
         self.u.copy_from_slice(self.built.u());
+        if !self.margin_tasks.is_empty() {
+            // Input bounds (velocity_limits): the smallest margin of the command, rad/s.
+            let inner = match &self.built.hierarchy {
+                Some(h) => h.hqp.controller(),
+                None => &self.built.controller,
+            };
+            let margin = (inner.input_limits()).map_or(f64::INFINITY, |l| l.margin(&self.u));
+            for &i in &self.margin_tasks {
+                self.h[i] = margin;
+                self.delta[i] = 0.0;
+            }
+        }
         if self.record {
             self.trace.record(&StepRecord {
                 t,

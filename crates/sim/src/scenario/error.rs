@@ -238,6 +238,73 @@ pub enum Problem {
     /// A list that must not be empty or repeat an entry.
     #[error("{0}")]
     BadList(String),
+    /// A link that is not on the chain.
+    #[error("'{name}' is not a link of the chain (its links: {links})")]
+    UnknownLink {
+        /// The name given.
+        name: String,
+        /// The chain's links, base to tip, comma-separated.
+        links: String,
+    },
+    /// A joint without a velocity limit and no `max` for it.
+    #[error("joint {joint} ('{name}') has no velocity limit in the robot model: give max = [...] (rad/s, one per joint)")]
+    NoVelocityLimit {
+        /// Index of the joint.
+        joint: usize,
+        /// Its name.
+        name: String,
+    },
+    /// A second task of a kind that a scenario may have once.
+    #[error("a scenario has one {kind} task at most (tasks[{first}] is one)")]
+    OnlyOne {
+        /// The kind.
+        kind: &'static str,
+        /// Index of the first.
+        first: usize,
+    },
+    /// A reference to an obstacle that does not exist.
+    #[error("no obstacle is named '{name}' (obstacles: {known})")]
+    UnknownObstacle {
+        /// The name given.
+        name: String,
+        /// The obstacles' names, comma-separated.
+        known: String,
+    },
+    /// A name used twice in a list whose names must be unique.
+    #[error("'{name}' is used by {first} already")]
+    DuplicateName {
+        /// The repeated name.
+        name: String,
+        /// The first entry with it (`obstacles[0]`).
+        first: String,
+    },
+    /// A collision task without what it needs (robot spheres, obstacles, pairs).
+    #[error("{0}")]
+    Nothing(String),
+    /// A plane normal that is not of unit length.
+    #[error("must have unit length (within 1e-9), got |normal| = {norm}")]
+    NotUnit {
+        /// Its length.
+        norm: f64,
+    },
+    /// A number outside its open or half-open range.
+    #[error("must be in {range}, got {value}")]
+    OutOfRange {
+        /// The value given.
+        value: f64,
+        /// The range (`(0, 1]`).
+        range: &'static str,
+    },
+    /// An unknown word among fixed ones.
+    #[error("unknown {what} '{name}' (known: {known})")]
+    UnknownWord {
+        /// What it names (`sphere set`).
+        what: &'static str,
+        /// The word given.
+        name: String,
+        /// The words known, comma-separated.
+        known: &'static str,
+    },
     /// A sweep draw that makes the scenario invalid (the drawn scenario's own error, with the
     /// run seed that drew it).
     #[error("the draw of run seed {seed} is invalid: {reason}")]

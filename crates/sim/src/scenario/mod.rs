@@ -7,6 +7,7 @@
 
 mod embedded;
 mod error;
+pub mod geometry;
 mod locate;
 pub mod schema;
 mod target;
@@ -65,6 +66,10 @@ pub struct Scenario {
     pub q0: Vec<f64>,
     /// `[robot.limits]`: limits that replace the robot's own in the summary's check.
     pub limits: RobotLimits,
+    /// The spheres on the robot's links (`[robot] spheres`), for the collision tasks.
+    pub spheres: geometry::RobotSpheres,
+    /// The obstacles (`[[obstacles]]`), in file order.
+    pub obstacles: Vec<geometry::ObstacleDef>,
     /// The tasks, in file order.
     pub tasks: Vec<TaskDef>,
     /// The schedule, in time order.
@@ -109,9 +114,9 @@ pub struct RobotLimits {
 pub struct TaskDef {
     /// Unique name.
     pub name: String,
-    /// `gamma_T > 0`.
+    /// `gamma_T > 0` (1 for a kind without a gain: `velocity_limits`).
     pub gain: f64,
-    /// Class-K slope `alpha > 0`, 1/s.
+    /// Class-K slope `alpha > 0`, 1/s (1 for a kind without one).
     pub alpha: f64,
     /// Safety-critical (no slack, always active).
     pub safety: bool,

@@ -47,6 +47,9 @@ pub struct ScenarioFile {
     pub insertion: priority::InsertionForm,
     /// The robot and its start configuration.
     pub robot: RobotSpec,
+    /// `[[obstacles]]`: what `collision` tasks keep the robot's spheres away from.
+    #[serde(default)]
+    pub obstacles: Vec<super::geometry::ObstacleSpec>,
     /// The tasks, in the order their columns appear in the trace.
     pub tasks: Vec<TaskSpec>,
     /// The schedule: insertions, removals and swaps of soft tasks, in time order.
@@ -218,6 +221,9 @@ pub struct RobotSpec {
     /// Limits the commands are checked against in `summary.json` (`limits_ok`), replacing the
     /// robot's own: the URDF's velocity limits, the built-in Panda's data sheet.
     pub limits: Option<LimitsSpec>,
+    /// Spheres attached to the links, for the collision tasks: `"panda"` (the built-in set) or
+    /// `[[robot.spheres]]` tables (`link`, `xyz` m in the link frame, `radius` m).
+    pub spheres: Option<super::geometry::SpheresSpec>,
 }
 
 /// `[robot.limits]`: per-joint limits of the commanded motion, each list one value `> 0` per

@@ -60,6 +60,10 @@ pub(super) fn parse(
         robot(&file.robot, &base_dir).map_err(|(f, p)| err(format!("robot.{f}"), p))?;
     let limits = robot_limits(file.robot.limits.as_ref())
         .map_err(|(f, p)| err(format!("robot.limits.{f}"), p))?;
+    let spheres = super::geometry::check_spheres(file.robot.spheres.as_ref())
+        .map_err(|(f, p)| err(format!("robot.spheres{f}"), p))?;
+    let obstacles = super::geometry::check_obstacles(&file.obstacles)
+        .map_err(|(f, p)| err(format!("obstacles{f}"), p))?;
 
     let mut tasks: Vec<TaskDef> = Vec::with_capacity(file.tasks.len());
     for (i, (spec, keys)) in file.tasks.iter().zip(keys).enumerate() {
@@ -99,6 +103,8 @@ pub(super) fn parse(
         robot,
         q0,
         limits,
+        spheres,
+        obstacles,
         tasks,
         events,
         sweep,
@@ -117,6 +123,8 @@ fn syntax_at(text: &str, origin: &str, offset: usize, message: &str) -> Scenario
     let message = message.trim().replace('\n', " ");
     let message = if message.contains("untagged enum TargetSpec") {
         "expected a list of numbers or a trajectory table (kind = \"ramp\" with from, to, t0, t1, or kind = \"sine\" with center, amplitude, frequency)".to_owned()
+    } else if message.contains("untagged enum SpheresSpec") {
+        "expected \"panda\" or [[robot.spheres]] tables with link, xyz, radius".to_owned()
     } else {
         message
     };
@@ -210,7 +218,8 @@ fn robot_limits(spec: Option<&LimitsSpec>) -> FieldResult<RobotLimits> {
     })
 }
 
-fn valid_name(name: &str) -> bool {
+/// A name of a task or an obstacle: letters, digits, `_` and `-` (it goes into CSV headers).
+pub(super) fn valid_name(name: &str) -> bool {
     !name.is_empty()
         && name
             .chars()
@@ -228,9 +237,28 @@ fn task(spec: &TaskSpec, keys: TaskKeys) -> FieldResult<TaskDef> {
             },
         ));
     }
-    let gain = positive(spec.gain.unwrap_or(f64::NAN)).map_err(|p| ("gain".to_owned(), p))?;
-    let alpha = positive(spec.alpha.unwrap_or(f64::NAN)).map_err(|p| ("alpha".to_owned(), p))?;
     let kind = spec.kind;
+    let (gain, alpha) = if kind.takes_gains() {
+        let gain = positive(spec.gain.unwrap_or(f64::NAN)).map_err(|p| ("gain".to_owned(), p))?;
+        let alpha =
+            positive(spec.alpha.unwrap_or(f64::NAN)).map_err(|p| ("alpha".to_owned(), p))?;
+        (gain, alpha)
+    } else {
+        let given = [
+            ("gain", spec.gain.is_some()),
+            ("alpha", spec.alpha.is_some()),
+            ("safety", spec.safety.is_some()),
+        ];
+        if let Some((field, _)) = given.iter().find(|(_, g)| *g) {
+            return Err((
+                (*field).into(),
+                Problem::NotApplicable {
+                    kind: kind.as_str(),
+                },
+            ));
+        }
+        (1.0, 1.0)
+    };
     let own = kind.keys();
     if let Some(field) = spec.keys.names().find(|k| !own.contains(k)) {
         return Err((

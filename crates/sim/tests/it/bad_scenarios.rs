@@ -262,3 +262,371 @@ fn controller_is_slack_or_hqp() {
     let text = replaced("kappa = 30.0", "controller = \"pid\"\nkappa = 30.0");
     assert_rejected("controller", &text, "controller", "unknown variant `pid`");
 }
+
+// Issue 16: the keys of the new task kinds, of [[obstacles]] and of [robot] spheres. Each bad
+// value exits with status 2 and names its field.
+
+/// The default scenario with `task` (a `[[tasks]]` body) appended as tasks[3].
+fn with_task(task: &str) -> String {
+    format!("{DEFAULT}\n[[tasks]]\n{task}\n")
+}
+
+/// The default scenario with `text` (tables) appended at the end.
+fn with_tables(text: &str) -> String {
+    format!("{DEFAULT}\n{text}\n")
+}
+
+/// `[robot]` with the line `line` after `q0`.
+fn with_robot_line(line: &str) -> String {
+    let q0 = DEFAULT
+        .lines()
+        .find(|l| l.starts_with("q0 = "))
+        .expect("a q0 line");
+    replaced(q0, &format!("{q0}\n{line}"))
+}
+
+#[test]
+fn link_must_be_on_the_chain() {
+    assert_rejected(
+        "link-position",
+        &replaced(
+            "target = [0.7, -0.2, 0.35]",
+            "target = [0.7, -0.2, 0.35]\nlink = \"panda_hand\"",
+        ),
+        "tasks[2].link",
+        "'panda_hand' is not a link of the chain (its links: panda_link0, panda_link1",
+    );
+    assert_rejected(
+        "link-keep-set",
+        &with_task(
+            "name = \"ball\"\nkind = \"keep_set\"\ngain = 1.0\nalpha = 1.0\ncenter = [0.0, 0.0, 0.5]\nradius = 1.0\nlink = \"elbow\"",
+        ),
+        "tasks[3].link",
+        "'elbow' is not a link of the chain",
+    );
+    assert_rejected(
+        "link-orientation",
+        &with_task(
+            "name = \"o\"\nkind = \"ee_orientation\"\ngain = 1.0\nalpha = 1.0\ntarget = [3.1, 0.0, 0.0]\nlink = \"nope\"",
+        ),
+        "tasks[3].link",
+        "'nope' is not a link of the chain",
+    );
+    assert_rejected(
+        "link-pose",
+        &with_task(
+            "name = \"p\"\nkind = \"ee_pose\"\ngain = 1.0\nalpha = 1.0\ntarget = { xyz = [0.5, 0.0, 0.4], rpy = [3.1, 0.0, 0.0] }\nlink = \"nope\"",
+        ),
+        "tasks[3].link",
+        "'nope' is not a link of the chain",
+    );
+}
+
+const ORIENTATION: &str = "name = \"o\"\nkind = \"ee_orientation\"\ngain = 1.0\nalpha = 1.0";
+
+#[test]
+fn ee_orientation_keys() {
+    assert_rejected(
+        "orientation-missing",
+        &with_task(ORIENTATION),
+        "tasks[3].target",
+        "required for kind = ee_orientation",
+    );
+    assert_rejected(
+        "orientation-length",
+        &with_task(&format!("{ORIENTATION}\ntarget = [3.1, 0.0]")),
+        "tasks[3].target",
+        "expected 3 values, got 2",
+    );
+    assert_rejected(
+        "orientation-nan",
+        &with_task(&format!("{ORIENTATION}\ntarget = [3.1, nan, 0.0]")),
+        "tasks[3].target[1]",
+        "must be finite, got NaN",
+    );
+    assert_rejected(
+        "orientation-offset",
+        &with_task(&format!(
+            "{ORIENTATION}\ntarget = [3.1, 0.0, 0.0]\noffset = [0.0, 0.0, 0.1]"
+        )),
+        "tasks[3].offset",
+        "not a field of kind = ee_orientation",
+    );
+}
+
+const POSE: &str = "name = \"p\"\nkind = \"ee_pose\"\ngain = 1.0\nalpha = 1.0";
+
+#[test]
+fn ee_pose_keys() {
+    assert_rejected(
+        "pose-missing-rpy",
+        &with_task(&format!("{POSE}\ntarget = {{ xyz = [0.5, 0.0, 0.4] }}")),
+        "tasks[3].target",
+        "missing field `rpy`",
+    );
+    assert_rejected(
+        "pose-xyz-length",
+        &with_task(&format!(
+            "{POSE}\ntarget = {{ xyz = [0.5, 0.0], rpy = [3.1, 0.0, 0.0] }}"
+        )),
+        "tasks[3].target.xyz",
+        "expected 3 values, got 2",
+    );
+    assert_rejected(
+        "pose-rpy-ramp",
+        &with_task(&format!(
+            "{POSE}\ntarget = {{ xyz = [0.5, 0.0, 0.4], rpy = {{ kind = \"ramp\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0], t0 = 2.0, t1 = 1.0 }} }}"
+        )),
+        "tasks[3].target.rpy.t1",
+        "t1 = 1 s must be after t0 = 2 s",
+    );
+    let target = "target = { xyz = [0.5, 0.0, 0.4], rpy = [3.1, 0.0, 0.0] }";
+    assert_rejected(
+        "pose-position-weight",
+        &with_task(&format!("{POSE}\n{target}\nposition_weight = -1.0")),
+        "tasks[3].position_weight",
+        "must be a finite number > 0, got -1",
+    );
+    assert_rejected(
+        "pose-orientation-weight",
+        &with_task(&format!("{POSE}\n{target}\norientation_weight = 0.0")),
+        "tasks[3].orientation_weight",
+        "must be a finite number > 0, got 0",
+    );
+}
+
+const VELOCITY: &str = "name = \"v\"\nkind = \"velocity_limits\"";
+
+#[test]
+fn velocity_limits_keys() {
+    assert_rejected(
+        "velocity-scale",
+        &with_task(&format!("{VELOCITY}\nscale = 1.5")),
+        "tasks[3].scale",
+        "must be in (0, 1], got 1.5",
+    );
+    assert_rejected(
+        "velocity-scale-zero",
+        &with_task(&format!("{VELOCITY}\nscale = 0.0")),
+        "tasks[3].scale",
+        "must be in (0, 1], got 0",
+    );
+    assert_rejected(
+        "velocity-max-negative",
+        &with_task(&format!(
+            "{VELOCITY}\nmax = [2.0, 2.0, -2.0, 2.0, 2.0, 2.0, 2.0]"
+        )),
+        "tasks[3].max[2]",
+        "must be a finite number > 0, got -2",
+    );
+    assert_rejected(
+        "velocity-max-length",
+        &with_task(&format!("{VELOCITY}\nmax = [2.0, 2.0, 2.0]")),
+        "tasks[3].max",
+        "expected 7 values, got 3",
+    );
+    for (key, line) in [
+        ("gain", "gain = 1.0"),
+        ("alpha", "alpha = 1.0"),
+        ("safety", "safety = true"),
+    ] {
+        assert_rejected(
+            &format!("velocity-{key}"),
+            &with_task(&format!("{VELOCITY}\n{line}")),
+            &format!("tasks[3].{key}"),
+            "not a field of kind = velocity_limits",
+        );
+    }
+    assert_rejected(
+        "velocity-twice",
+        &with_task(&format!(
+            "{VELOCITY}\n\n[[tasks]]\nname = \"w\"\nkind = \"velocity_limits\""
+        )),
+        "tasks[4].kind",
+        "one velocity_limits task at most (tasks[3] is one)",
+    );
+}
+
+/// A joint without a velocity limit in its URDF (robot-kin's exotic fixture: `j4` is
+/// continuous and has no `<limit>`) needs `max`.
+#[test]
+fn velocity_limits_of_a_joint_without_one_need_max() {
+    let urdf =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../robot-kin/tests/fixtures/exotic.urdf");
+    let text = format!(
+        "dt = 0.01\nduration = 0.1\nl = 1000.0\nkappa = 30.0\n\n[robot]\nurdf = \"{}\"\nbase = \"base\"\ntip = \"tool\"\nq0 = [0.0, 0.0, 0.0, 0.0, 0.0]\n\n[[tasks]]\nname = \"v\"\nkind = \"velocity_limits\"\n",
+        urdf.display()
+    );
+    assert_rejected(
+        "velocity-unlimited",
+        &text,
+        "tasks[0].max",
+        "joint 3 ('j4') has no velocity limit",
+    );
+}
+
+const FOV: &str = "name = \"f\"\nkind = \"field_of_view\"\ngain = 1.0\nalpha = 1.0";
+
+#[test]
+fn field_of_view_keys() {
+    let camera = "camera = { xyz = [0.0, 0.0, 0.05] }";
+    assert_rejected(
+        "fov-half-angle",
+        &with_task(&format!(
+            "{FOV}\n{camera}\npoint = [0.5, 0.0, 0.0]\nhalf_angle = 4.0"
+        )),
+        "tasks[3].half_angle",
+        "must be in (0, pi), got 4",
+    );
+    assert_rejected(
+        "fov-missing-half-angle",
+        &with_task(&format!("{FOV}\n{camera}\npoint = [0.5, 0.0, 0.0]")),
+        "tasks[3].half_angle",
+        "required for kind = field_of_view",
+    );
+    assert_rejected(
+        "fov-missing-camera",
+        &with_task(&format!("{FOV}\npoint = [0.5, 0.0, 0.0]\nhalf_angle = 0.5")),
+        "tasks[3].camera",
+        "required for kind = field_of_view",
+    );
+    assert_rejected(
+        "fov-point",
+        &with_task(&format!(
+            "{FOV}\n{camera}\npoint = [0.5, inf, 0.0]\nhalf_angle = 0.5"
+        )),
+        "tasks[3].point[1]",
+        "must be finite, got inf",
+    );
+    assert_rejected(
+        "fov-target",
+        &with_task(&format!(
+            "{FOV}\n{camera}\npoint = [0.5, 0.0, 0.0]\nhalf_angle = 0.5\ntarget = [0.0, 0.0]"
+        )),
+        "tasks[3].target",
+        "not a field of kind = field_of_view",
+    );
+}
+
+const COLLISION: &str = "name = \"c\"\nkind = \"collision\"\ngain = 1.0\nalpha = 5.0";
+
+#[test]
+fn collision_keys() {
+    assert_rejected(
+        "collision-margin",
+        &with_task(&format!("{COLLISION}\nmargin = -0.1")),
+        "tasks[3].margin",
+        "must be a finite number >= 0, got -0.1",
+    );
+    assert_rejected(
+        "collision-empty-obstacles",
+        &with_task(&format!("{COLLISION}\nobstacles = []")),
+        "tasks[3].obstacles",
+        "list at least one name",
+    );
+    assert_rejected(
+        "collision-twice",
+        &with_task(&format!(
+            "{COLLISION}\nlinks = [\"panda_link7\", \"panda_link7\"]"
+        )),
+        "tasks[3].links[1]",
+        "'panda_link7' is listed twice",
+    );
+    assert_rejected(
+        "self-collision-pair",
+        &with_task(
+            "name = \"s\"\nkind = \"self_collision\"\ngain = 1.0\nalpha = 5.0\npairs = [[\"panda_link1\", \"panda_link1\"]]",
+        ),
+        "tasks[3].pairs[0]",
+        "a pair needs two different links",
+    );
+    assert_rejected(
+        "self-collision-margin",
+        &with_task(
+            "name = \"s\"\nkind = \"self_collision\"\ngain = 1.0\nalpha = 5.0\nmargin = nan",
+        ),
+        "tasks[3].margin",
+        "must be a finite number >= 0, got NaN",
+    );
+}
+
+#[test]
+fn obstacle_keys() {
+    let sphere = "[[obstacles]]\nname = \"ball\"\nkind = \"sphere\"";
+    assert_rejected(
+        "obstacle-kind",
+        &with_tables("[[obstacles]]\nname = \"box\"\nkind = \"cube\""),
+        "obstacles[0].kind",
+        "unknown variant `cube`, expected `sphere` or `plane`",
+    );
+    assert_rejected(
+        "obstacle-radius",
+        &with_tables(&format!("{sphere}\ncenter = [0.5, 0.0, 0.3]\nradius = 0.0")),
+        "obstacles[0].radius",
+        "must be a finite number > 0, got 0",
+    );
+    assert_rejected(
+        "obstacle-center",
+        &with_tables(&format!("{sphere}\nradius = 0.1")),
+        "obstacles[0].center",
+        "required for kind = sphere",
+    );
+    assert_rejected(
+        "obstacle-normal",
+        &with_tables("[[obstacles]]\nname = \"floor\"\nkind = \"plane\"\nnormal = [0.0, 0.0, 2.0]\noffset = 0.0"),
+        "obstacles[0].normal",
+        "must have unit length (within 1e-9), got |normal| = 2",
+    );
+    assert_rejected(
+        "obstacle-plane-center",
+        &with_tables("[[obstacles]]\nname = \"floor\"\nkind = \"plane\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0\ncenter = [0.0, 0.0, 0.0]"),
+        "obstacles[0].center",
+        "not a field of kind = plane",
+    );
+    assert_rejected(
+        "obstacle-duplicate",
+        &with_tables(&format!(
+            "{sphere}\ncenter = [0.5, 0.0, 0.3]\nradius = 0.1\n\n{sphere}\ncenter = [0.5, 0.0, 0.3]\nradius = 0.1"
+        )),
+        "obstacles[1].name",
+        "'ball' is used by obstacles[0] already",
+    );
+    assert_rejected(
+        "obstacle-unknown-key",
+        &with_tables(&format!("{sphere}\ncentre = [0.5, 0.0, 0.3]\nradius = 0.1")),
+        "obstacles[0].centre",
+        "unknown field `centre`",
+    );
+}
+
+#[test]
+fn robot_sphere_keys() {
+    assert_rejected(
+        "spheres-set",
+        &with_robot_line("spheres = \"ur5\""),
+        "robot.spheres",
+        "unknown sphere set 'ur5' (known: panda)",
+    );
+    assert_rejected(
+        "spheres-type",
+        &with_robot_line("spheres = 3"),
+        "robot.spheres",
+        "expected \"panda\" or [[robot.spheres]] tables with link, xyz, radius",
+    );
+    assert_rejected(
+        "spheres-radius",
+        &with_tables(
+            "[[robot.spheres]]\nlink = \"panda_link7\"\nxyz = [0.0, 0.0, 0.05]\nradius = -0.05",
+        ),
+        "robot.spheres[0].radius",
+        "must be a finite number > 0, got -0.05",
+    );
+    assert_rejected(
+        "spheres-xyz",
+        &with_tables(
+            "[[robot.spheres]]\nlink = \"panda_link7\"\nxyz = [0.0, nan, 0.05]\nradius = 0.05",
+        ),
+        "robot.spheres[0].xyz[1]",
+        "must be finite, got NaN",
+    );
+}

@@ -1,8 +1,8 @@
 //! `kind = "ee_position"`: `h = -gain |p - p_d(t)|^2`, m^2, with `p` the point `offset` (m, tip
-//! frame) of the tip and `target` `p_d` (m, base frame; 3 values, a constant or a trajectory).
+//! frame) of `link` (default the tip) and `target` `p_d` (m, base frame; 3 values, a constant or a trajectory).
 
 use super::{check, Builder, FieldResult, Kind};
-use crate::build::{point_on_tip, TaskContext};
+use crate::build::{frame_on_link, TaskContext};
 use crate::replay::ReplayFrame;
 use crate::scenario::schema::TargetSpec;
 use crate::scenario::{ScenarioError, Target};
@@ -15,8 +15,10 @@ use serde_json::json;
 pub struct EePosition {
     /// Desired position, m.
     pub target: Target,
-    /// Controlled point in the tip frame, m.
+    /// Controlled point in the frame of `link`, m.
     pub offset: [f64; 3],
+    /// The link that carries it (`None`: the tip).
+    pub link: Option<String>,
 }
 
 /// The keys of an `ee_position` task.
@@ -25,8 +27,10 @@ pub struct EePosition {
 pub struct Keys {
     /// Desired position, m, base frame (3 values); constant or a trajectory.
     pub target: Option<TargetSpec>,
-    /// The controlled point in the tip frame, m (default the tip frame's origin).
+    /// The controlled point in the frame of `link`, m (default the frame's origin).
     pub offset: Option<[f64; 3]>,
+    /// The link that carries the point (a link of the chain; default the tip).
+    pub link: Option<String>,
 }
 
 impl Kind for EePosition {
@@ -41,6 +45,7 @@ impl Kind for EePosition {
         Ok(Self {
             target: Target::check(&target, Some(3))?,
             offset,
+            link: keys.link,
         })
     }
 
@@ -58,7 +63,7 @@ impl Kind for EePosition {
 
     fn add_to(&self, cx: &TaskContext<'_>, builder: Builder) -> Result<Builder, ScenarioError> {
         let gamma = cx.gamma()?;
-        let frame = point_on_tip(cx.chain, &self.offset);
+        let frame = cx.frame_on(self.link.as_deref(), &self.offset)?;
         let barrier = cx.tracking(&self.target)?;
         Ok(cx.add(
             builder,
@@ -71,7 +76,9 @@ impl Kind for EePosition {
         let mut p = [0.0; 3];
         self.target.value_at(frame.t, &mut p);
         frame.push("target", json!(p.map(crate::replay::r6)));
-        let at = frame.pose(&point_on_tip(frame.chain, &self.offset));
-        frame.push("point", crate::replay::point(&at.translation.vector));
+        if let Ok(point) = frame_on_link(frame.chain, self.link.as_deref(), &self.offset) {
+            let at = frame.pose(&point);
+            frame.push("point", crate::replay::point(&at.translation.vector));
+        }
     }
 }

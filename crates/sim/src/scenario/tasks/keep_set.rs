@@ -1,9 +1,9 @@
 //! `kind = "keep_set"`: `h = gain (radius^2 - |p - center|^2)`, m^2: the point `offset` (m, tip
-//! frame) of the tip stays inside the ball of `center` (m, base frame) and `radius` (m);
+//! frame of `link`, default the tip) stays inside the ball of `center` (m, base frame) and `radius` (m);
 //! safety-critical by default.
 
 use super::{check, Builder, FieldResult, Kind};
-use crate::build::{point_on_tip, TaskContext};
+use crate::build::{frame_on_link, TaskContext};
 use crate::replay::ReplayFrame;
 use crate::scenario::ScenarioError;
 use cbf_core::robot::FramePosition;
@@ -17,8 +17,10 @@ pub struct KeepSet {
     pub center: [f64; 3],
     /// Radius, m.
     pub radius: f64,
-    /// Controlled point in the tip frame, m.
+    /// Controlled point in the frame of `link`, m.
     pub offset: [f64; 3],
+    /// The link that carries it (`None`: the tip).
+    pub link: Option<String>,
 }
 
 /// The keys of a `keep_set` task.
@@ -29,8 +31,10 @@ pub struct Keys {
     pub center: Option<[f64; 3]>,
     /// Radius of the ball, m, `> 0`.
     pub radius: Option<f64>,
-    /// The controlled point in the tip frame, m (default the tip frame's origin).
+    /// The controlled point in the frame of `link`, m (default the frame's origin).
     pub offset: Option<[f64; 3]>,
+    /// The link that carries the point (a link of the chain; default the tip).
+    pub link: Option<String>,
 }
 
 impl Kind for KeepSet {
@@ -49,6 +53,7 @@ impl Kind for KeepSet {
             center,
             radius,
             offset,
+            link: keys.link,
         })
     }
 
@@ -58,7 +63,7 @@ impl Kind for KeepSet {
 
     fn add_to(&self, cx: &TaskContext<'_>, builder: Builder) -> Result<Builder, ScenarioError> {
         let gamma = cx.gamma()?;
-        let frame = point_on_tip(cx.chain, &self.offset);
+        let frame = cx.frame_on(self.link.as_deref(), &self.offset)?;
         let barrier = cbf_core::BallSet::new(self.center.to_vec(), self.radius, cx.task.gain)
             .map_err(|e| cx.bad("radius", e))?;
         Ok(cx.add(
@@ -69,8 +74,10 @@ impl Kind for KeepSet {
 
     /// The controlled point (`point`).
     fn replay_frame(&self, frame: &mut ReplayFrame<'_>) {
-        let at = frame.pose(&point_on_tip(frame.chain, &self.offset));
-        frame.push("point", crate::replay::point(&at.translation.vector));
+        if let Ok(point) = frame_on_link(frame.chain, self.link.as_deref(), &self.offset) {
+            let at = frame.pose(&point);
+            frame.push("point", crate::replay::point(&at.translation.vector));
+        }
     }
 
     /// The ball (`center`, `radius`).

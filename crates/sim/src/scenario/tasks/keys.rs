@@ -18,10 +18,11 @@ pub struct TaskSpec {
     pub name: String,
     /// The task kind.
     pub kind: TaskKind,
-    /// `gamma_T > 0`, the scale of `h` (paper Example 2); required.
+    /// `gamma_T > 0`, the scale of `h` (paper Example 2); required, except for the kinds without
+    /// one (`velocity_limits`), which refuse it.
     pub gain: Option<f64>,
     /// Class-K function `gamma(h) = alpha h`, 1/s (docs/method.md#the-constraint-of-a-task);
-    /// required.
+    /// required as `gain` is.
     pub alpha: Option<f64>,
     /// `true` makes the task safety-critical (no slack, always active). Default: the kind's
     /// (joint limits and keep-set tasks are safety-critical, the others soft).
@@ -112,11 +113,11 @@ impl<'de> Visitor<'de> for TaskVisitor {
             }
         }
         let name = name.ok_or_else(|| de::Error::missing_field("name"))?;
-        let kind = kind.ok_or_else(|| de::Error::missing_field("kind"))?;
-        if gain.is_none() {
+        let kind: TaskKind = kind.ok_or_else(|| de::Error::missing_field("kind"))?;
+        if kind.takes_gains() && gain.is_none() {
             return Err(de::Error::missing_field("gain"));
         }
-        if alpha.is_none() {
+        if kind.takes_gains() && alpha.is_none() {
             return Err(de::Error::missing_field("alpha"));
         }
         Ok(TaskSpec {

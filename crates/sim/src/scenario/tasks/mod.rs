@@ -39,6 +39,12 @@ pub(crate) trait Kind: Sized {
     const ALWAYS_SAFETY: Option<&'static str> = None;
     /// The task has a `target` that the sweeps perturb (`target_spread`).
     const HAS_TARGET: bool = false;
+    /// The task takes `gain`, `alpha` and `safety` (`false`: it refuses them; it is no barrier).
+    const GAINS: bool = true;
+    /// The kind adds a task (rows) to the controller; `false`: the QP's input bounds
+    /// (`velocity_limits`), whose `h` in the trace is the controller's
+    /// `input_limit_margin()`.
+    const IS_TASK: bool = true;
     /// The keys of the kind as the file writes them (a serde struct, every key optional
     /// there; required ones are refused by [`Kind::check`]).
     type Keys: DeserializeOwned;
@@ -144,6 +150,21 @@ macro_rules! kinds {
                 }
             }
 
+            /// The kind takes `gain`, `alpha` and `safety`.
+            pub fn takes_gains(self) -> bool {
+                match self {
+                    $(TaskKind::$variant => <$ty as Kind>::GAINS,)*
+                }
+            }
+
+            /// The kind adds a task to the controller (`false`: input bounds, whose trace
+            /// column is the controller's input limit margin).
+            pub fn is_task(self) -> bool {
+                match self {
+                    $(TaskKind::$variant => <$ty as Kind>::IS_TASK,)*
+                }
+            }
+
             /// The kind has a `target` that the sweeps perturb.
             pub fn has_target(self) -> bool {
                 match self {
@@ -202,6 +223,12 @@ kinds! {
     EePosition => ee_position::EePosition,
     VisualPoint => visual_point::VisualPoint,
     KeepSet => keep_set::KeepSet,
+    EeOrientation => ee_orientation::EeOrientation,
+    EePose => ee_pose::EePose,
+    VelocityLimits => velocity_limits::VelocityLimits,
+    Collision => collision::Collision,
+    SelfCollision => self_collision::SelfCollision,
+    FieldOfView => field_of_view::FieldOfView,
 }
 
 impl TaskParams {
@@ -308,6 +335,15 @@ pub(crate) mod check {
         }
     }
 
+    /// A finite number (the error names `field`).
+    pub fn finite(field: &str, value: f64) -> FieldResult<f64> {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err((field.to_owned(), Problem::NotFinite { value }))
+        }
+    }
+
     /// `value` or a [`Problem::Missing`] of `key` for `kind`.
     pub fn required<T>(key: &str, value: Option<T>, kind: &'static str) -> FieldResult<T> {
         value.ok_or_else(|| (key.to_owned(), Problem::Missing { kind }))
@@ -328,7 +364,13 @@ mod tests {
                 "joint_posture",
                 "ee_position",
                 "visual_point",
-                "keep_set"
+                "keep_set",
+                "ee_orientation",
+                "ee_pose",
+                "velocity_limits",
+                "collision",
+                "self_collision",
+                "field_of_view",
             ]
         );
         for kind in TaskKind::ALL {
