@@ -49,6 +49,11 @@ pub const EMBEDDED: &[EmbeddedScenario] = &[
         summary: "two position tasks that cannot both be met: the higher one met, the lower one relaxed, then swapped",
         toml: include_str!("../../scenarios/conflict.toml"),
     },
+    EmbeddedScenario {
+        name: "panda-fov",
+        summary: "the paper's experiment with a field-of-view barrier: after the swap the point stays within 40 deg of the optical axis",
+        toml: include_str!("../../scenarios/panda-fov.toml"),
+    },
 ];
 
 /// The embedded scenario called `name`.

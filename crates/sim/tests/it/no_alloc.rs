@@ -27,3 +27,105 @@ fn control_steps_allocate_nothing() {
     assert_eq!(steps, scenario.steps - 100);
     assert_eq!(allocations, 0, "{allocations} allocations in {steps} steps");
 }
+
+/// The task kinds of issue 16 allocate nothing per step either: a pose and an orientation task
+/// on links, a position task on the elbow, the field of view and the velocity limits, through
+/// their insertions.
+#[test]
+fn the_pose_orientation_fov_and_velocity_limit_steps_allocate_nothing() {
+    assert!(test_kit::allocator_is_counting());
+    let scenario = sim::scenario::Scenario::from_toml(
+        NEW_KINDS,
+        "no_alloc:new-kinds",
+        std::path::PathBuf::from("."),
+        "new-kinds",
+    )
+    .expect("the scenario loads");
+    let options = RunOptions {
+        timing: true,
+        ..RunOptions::default()
+    };
+    let mut simulation = Simulation::new(&scenario, &options).expect("builds");
+    for _ in 0..100 {
+        assert!(simulation.step(&mut NoObserver).expect("step"));
+    }
+    let (steps, allocations) = test_kit::allocations_during(|| {
+        let mut steps = 0;
+        while simulation.step(&mut NoObserver).expect("step") {
+            steps += 1;
+        }
+        steps
+    });
+    assert_eq!(steps, scenario.steps - 100);
+    assert_eq!(allocations, 0, "{allocations} allocations in {steps} steps");
+}
+
+const NEW_KINDS: &str = r#"
+dt = 0.001
+duration = 3.0
+l = 1000.0
+kappa = 30.0
+
+[robot]
+builtin = "panda"
+q0 = [0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483]
+
+[[tasks]]
+name = "limits"
+kind = "joint_limits"
+gain = 1.0
+alpha = 5.0
+
+[[tasks]]
+name = "velocity"
+kind = "velocity_limits"
+scale = 0.5
+
+[[tasks]]
+name = "view"
+kind = "field_of_view"
+gain = 1.0
+alpha = 2.0
+camera = { xyz = [0.0, 0.0, 0.05] }
+point = [0.5, 0.0, 0.0]
+half_angle = 0.8
+
+[[tasks]]
+name = "pose"
+kind = "ee_pose"
+gain = 1.0
+alpha = 1.0
+target = { xyz = [0.5, 0.2, 0.4], rpy = { kind = "sine", center = [3.1, 0.0, 0.0], amplitude = [0.0, 0.1, 0.0], frequency = 0.5 } }
+position_weight = 10.0
+
+[[tasks]]
+name = "orientation"
+kind = "ee_orientation"
+gain = 1.0
+alpha = 1.0
+link = "panda_link7"
+target = [3.0, 0.1, 0.2]
+
+[[tasks]]
+name = "elbow"
+kind = "ee_position"
+gain = 1.0
+alpha = 1.0
+link = "panda_link4"
+target = [0.1, 0.0, 0.6]
+
+[[events]]
+t = 0.0
+kind = "insert"
+task = "pose"
+
+[[events]]
+t = 1.0
+kind = "insert"
+task = "orientation"
+
+[[events]]
+t = 1.5
+kind = "insert"
+task = "elbow"
+"#;

@@ -129,3 +129,57 @@ fn rk4_and_euler_agree() {
     assert!(worst < 1e-3, "max |q_euler - q_rk4| = {worst}");
     assert!(worst > 0.0, "the integrators differ at all");
 }
+
+/// `panda-fov`: the field-of-view barrier holds at every step (`h_view >= 0`: the point stays
+/// within 0.7 rad of the optical axis), the run stays within the Panda's limits, and the flange
+/// still ends within 5 cm of its target. The same scenario without the barrier turns the camera
+/// farther away after the swap: the image point `s` then lies more than `tan(0.7)` from the
+/// centre (`h_visual = -|s|^2 < -tan(0.7)^2`), so the barrier is what keeps the point in view.
+#[test]
+fn panda_fov_keeps_the_point_in_view() {
+    let text = embedded("panda-fov").expect("embedded panda-fov").toml;
+    let with = run_text(text, "panda-fov");
+    let names = with.trace.task_names().to_vec();
+    let col = |name: &str| names.iter().position(|n| n == name).expect(name);
+    let (view, visual, position) = (col("view"), col("visual"), col("position"));
+    let h = |out: &RunOutput, k: usize, c: usize| out.trace.h(k)[c];
+    let min_view = (0..with.trace.len())
+        .map(|k| h(&with, k, view))
+        .fold(f64::INFINITY, f64::min);
+    assert!(min_view >= 0.0, "h_view dips to {min_view}");
+    assert_eq!(with.summary.franka_limits_ok, Some(true));
+    let last = with.trace.len() - 1;
+    assert!(
+        h(&with, last, position) > -0.05 * 0.05,
+        "{}",
+        h(&with, last, position)
+    );
+
+    let start = text
+        .find("[[tasks]]\nname = \"view\"")
+        .expect("the view task");
+    let end = text
+        .find("[[tasks]]\nname = \"visual\"")
+        .expect("the visual task");
+    let without = run_text(&format!("{}{}", &text[..start], &text[end..]), "no-fov");
+    let visual_without = without
+        .trace
+        .task_names()
+        .iter()
+        .position(|n| n == "visual");
+    let visual_without = visual_without.expect("visual");
+    let worst = (0..without.trace.len())
+        .filter(|&k| without.trace.t(k) >= 20.0)
+        .map(|k| h(&without, k, visual_without))
+        .fold(f64::INFINITY, f64::min);
+    let edge = -(0.7_f64.tan().powi(2));
+    assert!(
+        worst < edge,
+        "without the barrier h_visual >= {worst} > {edge}"
+    );
+    let worst_with = (0..with.trace.len())
+        .filter(|&k| with.trace.t(k) >= 20.0)
+        .map(|k| h(&with, k, visual))
+        .fold(f64::INFINITY, f64::min);
+    assert!(worst_with >= edge - 1e-6, "{worst_with} vs {edge}");
+}
