@@ -6,11 +6,13 @@
 //! and `delta` exactly as in `trace.csv` at those rows, and the geometry the chain's forward
 //! kinematics give there (rounded to a micrometre): the origin of every link frame, the tip's
 //! axes, each task's controlled point and target, the camera's pose and the image point of a
-//! visual task, the arm at a posture task's target. [`replay_html`] builds it from a scenario
+//! visual task, the arm at a posture task's target, the frame of a pose or orientation task, the
+//! camera of a field-of-view task; and the scenario's obstacles. [`replay_html`] builds it from a scenario
 //! and its trace; [`load_run_dir`] reads both back from a `cbf run` output directory, for
 //! `cbf replay`.
 
 use crate::build::chain;
+use crate::scenario::geometry::Shape;
 use crate::scenario::{embedded, EventAction, RobotSource, Scenario, ScenarioError};
 use crate::trace::{CsvError, Trace};
 use nalgebra::IsometryMatrix3;
@@ -291,7 +293,7 @@ pub fn replay_html(
         "upper": chain.upper_limits(),
         "tip": chain.tip_link(),
     });
-    let data = json!({
+    let mut data = json!({
         "title": title,
         "scenario": scenario.name,
         "dt": scenario.dt,
@@ -301,6 +303,20 @@ pub fn replay_html(
         "events": events,
         "frames": frames,
     });
+    if !scenario.obstacles.is_empty() {
+        // Only when there are some, so that the pages of scenarios without stay as they were.
+        let obstacles: Vec<Value> = (scenario.obstacles.iter())
+            .map(|o| match o.shape {
+                Shape::Sphere { center, radius } => {
+                    json!({"name": o.name, "kind": "sphere", "center": center, "radius": radius})
+                }
+                Shape::Plane { normal, offset } => {
+                    json!({"name": o.name, "kind": "plane", "normal": normal, "offset": offset})
+                }
+            })
+            .collect();
+        data["obstacles"] = json!(obstacles);
+    }
     // Inside <script>, "</" could close the element: JSON allows "<\/" for it in strings (the
     // only place it can occur).
     let data = data.to_string().replace("</", "<\\/");

@@ -160,6 +160,14 @@
       label([0.21 * x, 0.21 * y, 0.21 * z], name, color);
     }
 
+    // The obstacles (spheres; a plane is named only).
+    for (const o of D.obstacles || []) {
+      if (o.kind === 'sphere') {
+        ball(o.center, o.radius, '#7a808c33');
+        label(axpy(o.center, o.radius, [0, 0, 1]), o.name, '#5b6270');
+      }
+    }
+
     // The tasks' geometry.
     D.tasks.forEach((task, k) => {
       const color = taskColor(k);
@@ -185,6 +193,28 @@
         const corner = (sx, sy) => axpy(axpy(axpy(o, depth, az), sx * e, ax), sy * e, ay);
         const cs = [corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1)];
         for (let q = 0; q < 4; q++) { line(o, cs[q], color, 1.2); line(cs[q], cs[(q + 1) % 4], color, 1.2); }
+        line(o, task.world, color, 1.5, [6, 4]);
+        dotAt(task.world, 6, color, '#000');
+        label(task.world, task.name + ' point', color);
+      } else if (task.kind === 'ee_pose') {
+        const target = task.target[i], f = task.frame[i], o = [f[0], f[1], f[2]];
+        dotAt(target, 7, color + '55', color);
+        line(o, target, color, 1, [4, 4]);
+        for (let c = 0; c < 3; c++) {
+          const a = [f[3 + 3 * c], f[4 + 3 * c], f[5 + 3 * c]];
+          line(o, axpy(o, 0.08, a), ['#e33', '#2a2', '#33e'][c], 2);
+        }
+        label(target, task.name + ' target', color);
+      } else if (task.kind === 'ee_orientation') {
+        const f = task.frame[i], o = [f[0], f[1], f[2]];
+        for (let c = 0; c < 3; c++) {
+          const a = [f[3 + 3 * c], f[4 + 3 * c], f[5 + 3 * c]];
+          line(o, axpy(o, 0.08, a), ['#e33', '#2a2', '#33e'][c], 2);
+        }
+        label(o, task.name, color);
+      } else if (task.kind === 'field_of_view') {
+        const c = task.camera[i], o = [c[0], c[1], c[2]], az = [c[9], c[10], c[11]];
+        line(o, axpy(o, 0.15, az), color, 1.5);
         line(o, task.world, color, 1.5, [6, 4]);
         dotAt(task.world, 6, color, '#000');
         label(task.world, task.name + ' point', color);
