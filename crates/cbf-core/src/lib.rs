@@ -4,6 +4,8 @@ mod barrier;
 mod cbf_task;
 mod chatter;
 mod class_k;
+#[cfg(feature = "robot")]
+mod collision;
 mod conflict;
 mod controller;
 mod error;

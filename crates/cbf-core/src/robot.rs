@@ -19,6 +19,10 @@ use std::cell::RefCell;
 use nalgebra::{Point3, Vector3};
 use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
+pub use crate::collision::{
+    Collision, Obstacle, RobotSphere, SelfCollision, SphereTableError, COINCIDENT,
+};
+
 use crate::class_k::ClassK;
 use crate::error::{check_finite, ConfigError, EvalError};
 use crate::joint_limits::JointLimits;

@@ -90,3 +90,59 @@ impl SerialChain {
         Self::from_specs(BASE_LINK, &specs)
     }
 }
+
+/// A default set of collision spheres covering the arm: `(link, centre, radius)` with the centre
+/// in that link's frame (m, the link frames of [`SerialChain::panda`], which are
+/// franka_description's) and the radius in m. Nineteen spheres, one to four per link, on
+/// `panda_link0` to `panda_link8`; the hand is not part of the built-in chain, and the sphere on
+/// `panda_link8` (its origin is the flange face) stands in for the flange and the start of a tool.
+///
+/// The numbers come from the self-collision capsules of franka_description (franka_ros,
+/// `franka_description/robots/common/franka_arm.xacro`, the `collision_capsule` entries of each
+/// `link_with_sc`, `safety_distance = 0`): a capsule with centre `c`, axis direction `e`,
+/// cylinder length `L` (between its end-sphere centres) and radius `r`. Each capsule is cut
+/// along its axis into `k` equal pieces (`k = 1` for capsules shorter than their radius, else 2),
+/// and each piece becomes the sphere at its midpoint with radius `sqrt(r^2 + (L / 2k)^2)`, the
+/// smallest sphere around that piece of the cylinder: the spheres contain the capsule's cylinder
+/// (the caps overhang by at most 4 cm, on `panda_link1` whose lower cap is inside the base).
+/// Radii are rounded up to 0.1 mm. `panda_link7`'s capsules are given in a frame turned by
+/// `pi/4` about its z axis (`link_with_sc rpy = "0 0 pi/4"`), applied here. The `panda_link8`
+/// sphere (0.04 m at the flange face) is not from franka_description.
+///
+/// | link | capsule `c` (m), `e` | `L`, `r` (m) | spheres |
+/// |---|---|---|---|
+/// | 0 | (-0.075, 0, 0.06), x | 0.03, 0.06 | 1 |
+/// | 1 | (0, 0, -0.1915), z | 0.283, 0.06 | 2 |
+/// | 2 | (0, 0, 0), z | 0.12, 0.06 | 2 |
+/// | 3 | (0, 0, -0.145), z | 0.15, 0.06 | 2 |
+/// | 4 | (0, 0, 0), z | 0.12, 0.06 | 2 |
+/// | 5 | (0, 0, -0.26), z | 0.10, 0.06 | 2 |
+/// | 5 | (0, 0.08, -0.13), z | 0.14, 0.025 | 2 |
+/// | 6 | (0, 0, -0.03), z | 0.08, 0.05 | 2 |
+/// | 7 | (0, 0, 0.01), z | 0.14, 0.04 | 2 |
+/// | 7 | (0.06, 0, 0.082) turned by pi/4 about z, x | 0.01, 0.03 | 1 |
+pub const COLLISION_SPHERES: &[(&str, [f64; 3], f64)] = &[
+    ("panda_link0", [-0.075, 0.0, 0.06], 0.0619),
+    ("panda_link1", [0.0, 0.0, -0.26225], 0.0928),
+    ("panda_link1", [0.0, 0.0, -0.12075], 0.0928),
+    ("panda_link2", [0.0, 0.0, -0.03], 0.0671),
+    ("panda_link2", [0.0, 0.0, 0.03], 0.0671),
+    ("panda_link3", [0.0, 0.0, -0.1825], 0.0708),
+    ("panda_link3", [0.0, 0.0, -0.1075], 0.0708),
+    ("panda_link4", [0.0, 0.0, -0.03], 0.0671),
+    ("panda_link4", [0.0, 0.0, 0.03], 0.0671),
+    ("panda_link5", [0.0, 0.0, -0.285], 0.065),
+    ("panda_link5", [0.0, 0.0, -0.235], 0.065),
+    ("panda_link5", [0.0, 0.08, -0.165], 0.0431),
+    ("panda_link5", [0.0, 0.08, -0.095], 0.0431),
+    ("panda_link6", [0.0, 0.0, -0.05], 0.0539),
+    ("panda_link6", [0.0, 0.0, -0.01], 0.0539),
+    ("panda_link7", [0.0, 0.0, -0.025], 0.0532),
+    ("panda_link7", [0.0, 0.0, 0.045], 0.0532),
+    (
+        "panda_link7",
+        [0.042_426_406_871_192_85, 0.042_426_406_871_192_85, 0.082],
+        0.0305,
+    ),
+    ("panda_link8", [0.0, 0.0, 0.0], 0.04),
+];

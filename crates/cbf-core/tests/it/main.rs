@@ -14,6 +14,7 @@ mod common;
 mod against_clarabel;
 mod bad_input;
 mod closed_loop;
+mod collision;
 mod deep_stacks;
 mod diagnostics;
 mod insertion;

@@ -13,6 +13,7 @@ mod common;
 
 mod allocations;
 mod camera;
+mod collision_spheres;
 mod jacobians;
 mod malformed;
 mod panda;
