@@ -478,31 +478,35 @@ fn default_pairs_skip_spheres_on_one_link_and_on_neighbouring_links() {
         .any(|&(i, j)| link(i) == "panda_link7" && link(j) == "panda_link8"));
 }
 
-/// Clearance of every (sphere, obstacle) pair at `q`, computed from the poses (not by the task).
+/// The smallest clearance (m) at `q` of every sphere to the ball `(centre, radius)` and of the
+/// spheres moved by joint 2 and beyond to the floor `z >= 0`, computed from the poses (not by
+/// the task).
 fn clearances(
     chain: &SerialChain,
     spheres: &[RobotSphere],
-    obstacle: ([f64; 3], f64),
+    ball: ([f64; 3], f64),
     q: &[f64],
-) -> f64 {
+) -> (f64, f64) {
     let mut cache = KinematicsCache::new(chain);
     chain.forward(q, &mut cache).unwrap();
-    let c_o = Vector3::from(obstacle.0);
-    spheres
-        .iter()
-        .map(|s| {
-            let c = cache.pose(s.frame()).unwrap().translation.vector;
-            (c - c_o).norm() - s.radius() - obstacle.1
-        })
-        .fold(f64::INFINITY, f64::min)
+    let c_o = Vector3::from(ball.0);
+    let (mut to_ball, mut to_floor) = (f64::INFINITY, f64::INFINITY);
+    for s in spheres {
+        let c = cache.pose(s.frame()).unwrap().translation.vector;
+        to_ball = to_ball.min((c - c_o).norm() - s.radius() - ball.1);
+        if s.frame().moved_by() >= 2 {
+            to_floor = to_floor.min(c.z - s.radius());
+        }
+    }
+    (to_ball, to_floor)
 }
 
 /// The flange, tracked (soft) to a point behind a ball obstacle, with the joint limits and the
 /// collision rows of all 19 default spheres against the ball and of the moving ones against the
 /// floor (safety): over 3 s
-/// (dt = 1 ms) every QP is solved, the clearance of every sphere to the ball stays `>= margin -
-/// 1e-4` m, computed from the poses, and the arm does come close (within 5 mm of the margin),
-/// on `Q`.
+/// (dt = 1 ms) every QP is solved, the clearance of every sphere to the ball and to the floor
+/// stays `>= margin - 1e-4` m, computed from the poses, and the arm does come close to the ball
+/// (within 5 mm of the margin), on `Q`.
 fn flange_pushed_into_a_ball<Q: QpSolver>(settings: Q::Settings) -> (f64, f64) {
     let system = RobotSystem::panda();
     let chain = system.chain().clone();
@@ -544,7 +548,7 @@ fn flange_pushed_into_a_ball<Q: QpSolver>(settings: Q::Settings) -> (f64, f64) {
     let mut q = panda::READY;
     let dt = 1e-3;
     let start = clearances(&chain, &spheres, ball, &q);
-    assert!(start > margin, "{start}");
+    assert!(start.0 > margin && start.1 > margin, "{start:?}");
     let mut closest = f64::INFINITY;
     for k in 0..3000 {
         let info = ctl.step(&q, k as f64 * dt).unwrap();
@@ -552,10 +556,11 @@ fn flange_pushed_into_a_ball<Q: QpSolver>(settings: Q::Settings) -> (f64, f64) {
         for (qi, ui) in q.iter_mut().zip(ctl.u()) {
             *qi += dt * ui;
         }
-        let d = clearances(&chain, &spheres, ball, &q);
+        let (d, floor) = clearances(&chain, &spheres, ball, &q);
+        assert!(d >= margin - 1e-4, "step {k}: {d} m from the ball");
         assert!(
-            d >= margin - 1e-4,
-            "step {k}: clearance {d} m below the margin {margin} m"
+            floor >= margin - 1e-4,
+            "step {k}: {floor} m above the floor"
         );
         closest = closest.min(d);
     }

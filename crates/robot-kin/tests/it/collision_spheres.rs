@@ -132,6 +132,7 @@ fn spheres_of_distant_links_do_not_overlap_at_the_ready_pose() {
             }
         }
         assert!(pairs > 0);
+        eprintln!("q {q:?}: {pairs} pairs, smallest gap {smallest:?}");
         assert!(smallest.0 > 0.0, "q {q:?}: {smallest:?}");
     }
 }
