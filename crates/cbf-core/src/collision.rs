@@ -278,7 +278,7 @@ impl SphereKinematics {
 fn direction(v: Vector3<f64>) -> (Vector3<f64>, f64) {
     let length = v.norm();
     if length >= COINCIDENT {
-        (v / length, length)
+        (v * length.recip(), length)
     } else {
         (Vector3::z(), length)
     }
@@ -456,6 +456,11 @@ impl Task<RobotSystem> for Collision {
 /// the centres coincide, [`COINCIDENT`]) and `J` the 3 x n position Jacobians
 /// (base axes). `dh/dt = 0`. Usually safety-critical. Centres and Jacobians are computed once
 /// per step and shared by the pairs, as for [`Collision`].
+///
+/// A joint that moves both spheres of a pair moves them rigidly and leaves their distance as it
+/// is: that column of `dh/dq` is exactly 0 (`n^T (z x (c_i - c_j)) = 0` with `c_i - c_j` along
+/// `n`) and is written as 0; only the joints that move one sphere of the pair (between the two
+/// frames' [`Frame::moved_by`]) give nonzero columns.
 #[derive(Debug, Clone)]
 pub struct SelfCollision {
     spheres: Vec<RobotSphere>,
@@ -576,17 +581,24 @@ impl Task<RobotSystem> for SelfCollision {
             rows.h[r] = self.gain * (distance - a.radius - b.radius - self.margin);
             rows.dh_dt[r] = 0.0;
             let dh_dq = &mut rows.dh_dx[r * n..(r + 1) * n];
-            // gain n^T (J_i - J_j), row by row of the 3 x n blocks.
-            let (ji, jj) = (kin.rows(i), kin.rows(j));
-            let (nx, ny, nz) = (
-                self.gain * normal.x,
-                self.gain * normal.y,
-                self.gain * normal.z,
-            );
-            for (k, o) in dh_dq.iter_mut().enumerate() {
-                *o = nx * (ji[k] - jj[k])
-                    + ny * (ji[n + k] - jj[n + k])
-                    + nz * (ji[2 * n + k] - jj[2 * n + k]);
+            // gain n^T (J_i - J_j). A joint that moves both spheres turns (or shifts) them
+            // rigidly: its column `n^T (z x (c_i - c_j))` (or `n^T (z - z)`) is exactly 0, as
+            // `c_i - c_j` is along `n`. Only the joints between the two spheres' `moved_by`
+            // contribute, through the sphere further out alone.
+            let (mi, mj) = (a.frame.moved_by(), b.frame.moved_by());
+            let (far, scale, lo) = if mi >= mj {
+                (i, self.gain, mj)
+            } else {
+                (j, -self.gain, mi)
+            };
+            let (jx, rest) = kin.rows(far).split_at(n);
+            let (jy, jz) = rest.split_at(n);
+            let (nx, ny, nz) = (scale * normal.x, scale * normal.y, scale * normal.z);
+            // The far sphere's columns from its `moved_by` on are 0 already.
+            let columns = dh_dq.iter_mut().zip(jx.iter().zip(jy).zip(jz)).enumerate();
+            for (k, (o, ((&x, &y), &z))) in columns {
+                let value = nx * x + ny * y + nz * z;
+                *o = if k >= lo { value } else { 0.0 };
             }
         }
         Ok(())
