@@ -109,6 +109,11 @@ impl SerialChain {
 /// `pi/4` about its z axis (`link_with_sc rpy = "0 0 pi/4"`), applied here. The `panda_link8`
 /// sphere (0.04 m at the flange face) is not from franka_description.
 ///
+/// The spheres of `panda_link0` and `panda_link1` never move (the latter are centred on joint
+/// 1's axis) and reach below the mount plane `z = 0` of the base frame (to `z = -0.022` m): leave
+/// them out of the pairs with a floor or table plane at `z = 0`, whose rows they would make
+/// constant and negative.
+///
 /// | link | capsule `c` (m), `e` | `L`, `r` (m) | spheres |
 /// |---|---|---|---|
 /// | 0 | (-0.075, 0, 0.06), x | 0.03, 0.06 | 1 |
