@@ -26,6 +26,10 @@ use std::cell::RefCell;
 use nalgebra::{Point3, Vector3};
 use robot_kin::{Camera, Frame, KinematicsCache, SerialChain};
 
+pub use crate::collision::{
+    Collision, Obstacle, RobotSphere, SelfCollision, SphereTableError, COINCIDENT,
+};
+
 use crate::class_k::ClassK;
 use crate::error::{check_finite, ConfigError, EvalError};
 pub use crate::field_of_view::{FieldOfView, MIN_RAY_LENGTH};
