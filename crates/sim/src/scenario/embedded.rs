@@ -54,6 +54,11 @@ pub const EMBEDDED: &[EmbeddedScenario] = &[
         summary: "the paper's experiment with a field-of-view barrier: after the swap the point stays within 40 deg of the optical axis",
         toml: include_str!("../../scenarios/panda-fov.toml"),
     },
+    EmbeddedScenario {
+        name: "panda-pose",
+        summary: "the flange carried to a pose past an obstacle ball, with collision, self-collision and velocity limits on",
+        toml: include_str!("../../scenarios/panda-pose.toml"),
+    },
 ];
 
 /// The embedded scenario called `name`.

@@ -6,7 +6,9 @@
 
 use super::tasks::check::{finite, finite_all, positive};
 use super::tasks::FieldResult;
-use super::Problem;
+use super::{Problem, Scenario, ScenarioError};
+use cbf_core::robot::{Obstacle, RobotSphere};
+use robot_kin::SerialChain;
 use serde::Deserialize;
 
 /// `spheres = "panda"` (the built-in set) or a list of `[[robot.spheres]]`.
@@ -147,8 +149,7 @@ pub enum Shape {
 }
 
 /// The built-in Panda's spheres: link, centre in the link frame (m), radius (m).
-// WIRE: robot_kin::panda::COLLISION_SPHERES once i16-coll is on main.
-const PANDA_SPHERES: &[(&str, [f64; 3], f64)] = &[];
+const PANDA_SPHERES: &[(&str, [f64; 3], f64)] = robot_kin::panda::COLLISION_SPHERES;
 
 /// The names of the built-in sphere sets.
 pub const SPHERE_SETS: &str = "panda";
@@ -246,4 +247,39 @@ pub(crate) fn check_obstacles(specs: &[ObstacleSpec]) -> FieldResult<Vec<Obstacl
         });
     }
     Ok(out)
+}
+
+/// The robot's spheres placed on `chain` (a link that is not on it: an error naming the
+/// sphere's `link`), each with its link's name.
+///
+/// # Errors
+/// A [`ScenarioError`] naming the sphere.
+pub(crate) fn robot_spheres(
+    scenario: &Scenario,
+    chain: &SerialChain,
+) -> Result<Vec<(String, RobotSphere)>, ScenarioError> {
+    let defs = scenario.spheres.spheres();
+    let mut out = Vec::with_capacity(defs.len());
+    for (k, def) in defs.into_iter().enumerate() {
+        let field = scenario.spheres.field(k);
+        let frame = crate::build::frame_on_link(chain, Some(&def.link), &def.xyz)
+            .map_err(|p| scenario.error(format!("{field}.link"), p))?;
+        let sphere = RobotSphere::new(frame, def.radius)
+            .map_err(|e| scenario.error(format!("{field}.radius"), Problem::Controller(e)))?;
+        out.push((def.link, sphere));
+    }
+    Ok(out)
+}
+
+impl ObstacleDef {
+    /// The obstacle for the controller.
+    ///
+    /// # Errors
+    /// cbf-core's refusal (the checks of [`check_obstacles`] make it unreachable).
+    pub(crate) fn obstacle(&self) -> Result<Obstacle, cbf_core::ConfigError> {
+        match self.shape {
+            Shape::Sphere { center, radius } => Obstacle::sphere(center, radius),
+            Shape::Plane { normal, offset } => Obstacle::plane(normal, offset),
+        }
+    }
 }

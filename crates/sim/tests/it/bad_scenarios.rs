@@ -630,3 +630,67 @@ fn robot_sphere_keys() {
         "must be finite, got NaN",
     );
 }
+
+/// What the collision tasks need from the rest of the file: spheres on the robot, obstacles,
+/// and names that exist.
+#[test]
+fn collision_tasks_need_spheres_obstacles_and_known_names() {
+    let ball = "[[obstacles]]\nname = \"ball\"\nkind = \"sphere\"\ncenter = [0.5, 0.3, 0.4]\nradius = 0.05";
+    let with_spheres = |text: &str| {
+        let q0 = text
+            .lines()
+            .find(|l| l.starts_with("q0 = "))
+            .expect("a q0 line");
+        text.replacen(q0, &format!("{q0}\nspheres = \"panda\""), 1)
+    };
+    assert_rejected(
+        "collision-no-spheres",
+        &with_tables(&format!("{ball}\n\n[[tasks]]\n{COLLISION}")),
+        "robot.spheres",
+        "the collision task tasks[3] needs spheres on the robot",
+    );
+    assert_rejected(
+        "collision-no-obstacles",
+        &with_spheres(&with_task(COLLISION)),
+        "obstacles",
+        "the collision task tasks[3] needs [[obstacles]]",
+    );
+    assert_rejected(
+        "collision-unknown-obstacle",
+        &with_spheres(&with_tables(&format!(
+            "{ball}\n\n[[tasks]]\n{COLLISION}\nobstacles = [\"ball\", \"wall\"]"
+        ))),
+        "tasks[3].obstacles[1]",
+        "no obstacle is named 'wall' (obstacles: ball)",
+    );
+    assert_rejected(
+        "collision-unknown-link",
+        &with_spheres(&with_tables(&format!(
+            "{ball}\n\n[[tasks]]\n{COLLISION}\nlinks = [\"panda_hand\"]"
+        ))),
+        "tasks[3].links[0]",
+        "'panda_hand' is not a link of the chain",
+    );
+    assert_rejected(
+        "sphere-unknown-link",
+        &with_tables(&format!(
+            "{ball}\n\n[[tasks]]\n{COLLISION}\n\n[[robot.spheres]]\nlink = \"panda_hand\"\nradius = 0.05"
+        )),
+        "robot.spheres[0].link",
+        "'panda_hand' is not a link of the chain",
+    );
+    assert_rejected(
+        "self-collision-no-spheres",
+        &with_task("name = \"s\"\nkind = \"self_collision\"\ngain = 1.0\nalpha = 5.0"),
+        "robot.spheres",
+        "the self_collision task tasks[3] needs spheres on the robot",
+    );
+    assert_rejected(
+        "self-collision-pair-link",
+        &with_spheres(&with_task(
+            "name = \"s\"\nkind = \"self_collision\"\ngain = 1.0\nalpha = 5.0\npairs = [[\"panda_link1\", \"panda_link9\"]]",
+        )),
+        "tasks[3].pairs[0]",
+        "'panda_link9' is not a link of the chain",
+    );
+}

@@ -8,12 +8,30 @@ use sim::simulate::{NoObserver, RunOptions, Simulation};
 fn control_steps_allocate_nothing() {
     assert!(test_kit::allocator_is_counting());
     let scenario = default_scenario().load().expect("default scenario");
+    count_allocations(&scenario);
+}
+
+/// `panda-pose`: the pose task, ten collision pairs, the self-collision pairs of the Panda's
+/// sphere set, joint and velocity limits, and a posture task.
+#[test]
+fn panda_pose_steps_allocate_nothing() {
+    assert!(test_kit::allocator_is_counting());
+    let scenario = sim::scenario::embedded("panda-pose")
+        .expect("embedded")
+        .load()
+        .expect("panda-pose");
+    count_allocations(&scenario);
+}
+
+/// Runs 100 steps, then counts the allocations of the rest of the run (none expected).
+fn count_allocations(scenario: &sim::scenario::Scenario) {
     let options = RunOptions {
         timing: true,
         ..RunOptions::default()
     };
-    let mut simulation = Simulation::new(&scenario, &options).expect("builds");
-    // Warm up past the first insertion, then count over both events (10 s and 20 s) and beyond.
+    let mut simulation = Simulation::new(scenario, &options).expect("builds");
+    // Warm up past the first steps (the default scenario: its first insertion), then count over
+    // the rest of the run (the default scenario: both events, at 10 s and 20 s, and beyond).
     for _ in 0..100 {
         assert!(simulation.step(&mut NoObserver).expect("step"));
     }
@@ -41,23 +59,7 @@ fn the_pose_orientation_fov_and_velocity_limit_steps_allocate_nothing() {
         "new-kinds",
     )
     .expect("the scenario loads");
-    let options = RunOptions {
-        timing: true,
-        ..RunOptions::default()
-    };
-    let mut simulation = Simulation::new(&scenario, &options).expect("builds");
-    for _ in 0..100 {
-        assert!(simulation.step(&mut NoObserver).expect("step"));
-    }
-    let (steps, allocations) = test_kit::allocations_during(|| {
-        let mut steps = 0;
-        while simulation.step(&mut NoObserver).expect("step") {
-            steps += 1;
-        }
-        steps
-    });
-    assert_eq!(steps, scenario.steps - 100);
-    assert_eq!(allocations, 0, "{allocations} allocations in {steps} steps");
+    count_allocations(&scenario);
 }
 
 const NEW_KINDS: &str = r#"

@@ -183,3 +183,30 @@ fn panda_fov_keeps_the_point_in_view() {
         .fold(f64::INFINITY, f64::min);
     assert!(worst_with >= edge - 1e-6, "{worst_with} vs {edge}");
 }
+
+/// `panda-pose`: every collision, self-collision and velocity-limit barrier holds at every step
+/// (`h >= 0`: the spheres of links 5 to 8 keep the 2 cm margin from the ball), every QP is
+/// solved, the run stays within the Panda's limits, and the pose task converges
+/// (`h_pose > -1e-3` at the end, from -3.2).
+#[test]
+fn panda_pose_reaches_its_pose_past_the_ball() {
+    let out = run_text(
+        embedded("panda-pose").expect("embedded panda-pose").toml,
+        "panda-pose",
+    );
+    let names = out.trace.task_names().to_vec();
+    let col = |name: &str| names.iter().position(|n| n == name).expect(name);
+    for name in ["limits", "velocity", "ball", "self"] {
+        let c = col(name);
+        let min = (0..out.trace.len())
+            .map(|k| out.trace.h(k)[c])
+            .fold(f64::INFINITY, f64::min);
+        assert!(min >= 0.0, "h_{name} dips to {min}");
+    }
+    assert_eq!(out.summary.non_optimal_steps, 0);
+    assert_eq!(out.summary.franka_limits_ok, Some(true));
+    let pose = col("pose");
+    assert!(out.trace.h(0)[pose] < -3.0);
+    let end = out.trace.h(out.trace.len() - 1)[pose];
+    assert!(end > -1e-3, "h_pose ends at {end}");
+}

@@ -5,8 +5,9 @@
 //! filters. `margin` (m, `>= 0`) defaults to 0. Safety-critical by default; the trace's `h` is
 //! the smallest over the pairs. `cbf_core::robot::Collision`.
 
-use super::{check, Builder, FieldResult, Kind};
-use crate::build::TaskContext;
+use super::{Builder, FieldResult, Kind};
+use crate::build::{frame_on_link, TaskContext};
+use crate::scenario::geometry::robot_spheres;
 use crate::scenario::{Problem, ScenarioError};
 use serde::Deserialize;
 
@@ -82,11 +83,83 @@ impl Kind for Collision {
     }
 
     fn add_to(&self, cx: &TaskContext<'_>, builder: Builder) -> Result<Builder, ScenarioError> {
-        let _ = (check::positive, builder);
-        // WIRE: cbf_core::robot::Collision once i16-coll is on main.
-        Err(cx.error(
-            "kind",
-            Problem::Nothing("collision barriers are not built yet".into()),
-        ))
+        let gamma = cx.gamma()?;
+        let scenario = cx.scenario;
+        let mut spheres = robot_spheres(scenario, cx.chain)?;
+        if spheres.is_empty() {
+            return Err(scenario.error(
+                "robot.spheres",
+                Problem::Nothing(format!(
+                    "the collision task {} needs spheres on the robot: spheres = \"panda\" or [[robot.spheres]]",
+                    cx.field("kind").trim_end_matches(".kind")
+                )),
+            ));
+        }
+        if let Some(links) = &self.links {
+            for (k, link) in links.iter().enumerate() {
+                frame_on_link(cx.chain, Some(link), &[0.0; 3])
+                    .map_err(|p| cx.error(&format!("links[{k}]"), p))?;
+            }
+            spheres.retain(|(link, _)| links.contains(link));
+            if spheres.is_empty() {
+                return Err(cx.error(
+                    "links",
+                    Problem::Nothing("no robot sphere is on these links".into()),
+                ));
+            }
+        }
+        if scenario.obstacles.is_empty() {
+            return Err(scenario.error(
+                "obstacles",
+                Problem::Nothing(format!(
+                    "the collision task {} needs [[obstacles]]",
+                    cx.field("kind").trim_end_matches(".kind")
+                )),
+            ));
+        }
+        let chosen: Vec<usize> = match &self.obstacles {
+            None => (0..scenario.obstacles.len()).collect(),
+            Some(names) => {
+                let mut chosen = Vec::with_capacity(names.len());
+                for (k, name) in names.iter().enumerate() {
+                    let o = (scenario.obstacles.iter())
+                        .position(|o| &o.name == name)
+                        .ok_or_else(|| {
+                            cx.error(
+                                &format!("obstacles[{k}]"),
+                                Problem::UnknownObstacle {
+                                    name: name.clone(),
+                                    known: (scenario.obstacles.iter())
+                                        .map(|o| o.name.as_str())
+                                        .collect::<Vec<_>>()
+                                        .join(", "),
+                                },
+                            )
+                        })?;
+                    chosen.push(o);
+                }
+                chosen
+            }
+        };
+        let mut obstacles = Vec::with_capacity(chosen.len());
+        for o in chosen {
+            let obstacle = scenario.obstacles[o].obstacle().map_err(|e| {
+                scenario.error(format!("obstacles[{o}]"), Problem::Controller(e))
+            })?;
+            obstacles.push(obstacle);
+        }
+        let pairs = cbf_core::robot::Collision::all_pairs(spheres.len(), obstacles.len());
+        let spheres = spheres.into_iter().map(|(_, s)| s).collect();
+        let task = cbf_core::robot::Collision::new(
+            spheres,
+            obstacles,
+            pairs,
+            cx.task.gain,
+            self.margin,
+            gamma,
+            cx.criticality_word(),
+        )
+        .map_err(|e| cx.bad("margin", e))?;
+        Ok(cx.add(builder, task))
     }
 }

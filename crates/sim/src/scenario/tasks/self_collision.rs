@@ -6,7 +6,9 @@
 
 use super::collision::margin;
 use super::{Builder, FieldResult, Kind};
-use crate::build::TaskContext;
+use crate::build::{frame_on_link, TaskContext};
+use crate::scenario::geometry::robot_spheres;
+use cbf_core::robot::RobotSphere;
 use crate::scenario::{Problem, ScenarioError};
 use serde::Deserialize;
 
@@ -63,11 +65,60 @@ impl Kind for SelfCollision {
     }
 
     fn add_to(&self, cx: &TaskContext<'_>, builder: Builder) -> Result<Builder, ScenarioError> {
-        let _ = builder;
-        // WIRE: cbf_core::robot::SelfCollision once i16-coll is on main.
-        Err(cx.error(
-            "kind",
-            Problem::Nothing("self-collision barriers are not built yet".into()),
-        ))
+        let gamma = cx.gamma()?;
+        let spheres = robot_spheres(cx.scenario, cx.chain)?;
+        if spheres.is_empty() {
+            return Err(cx.scenario.error(
+                "robot.spheres",
+                Problem::Nothing(format!(
+                    "the self_collision task {} needs spheres on the robot: spheres = \"panda\" or [[robot.spheres]]",
+                    cx.field("kind").trim_end_matches(".kind")
+                )),
+            ));
+        }
+        let (links, spheres): (Vec<String>, Vec<RobotSphere>) = spheres.into_iter().unzip();
+        let pairs = match &self.pairs {
+            None => cbf_core::robot::SelfCollision::default_pairs(&spheres),
+            Some(list) => {
+                let mut pairs = Vec::new();
+                for (k, [a, b]) in list.iter().enumerate() {
+                    for link in [a, b] {
+                        frame_on_link(cx.chain, Some(link), &[0.0; 3])
+                            .map_err(|p| cx.error(&format!("pairs[{k}]"), p))?;
+                        if !links.contains(link) {
+                            return Err(cx.error(
+                                &format!("pairs[{k}]"),
+                                Problem::Nothing(format!("no robot sphere is on '{link}'")),
+                            ));
+                        }
+                    }
+                    for i in 0..spheres.len() {
+                        for j in i + 1..spheres.len() {
+                            let (li, lj) = (&links[i], &links[j]);
+                            if (li == a && lj == b) || (li == b && lj == a) {
+                                pairs.push((i, j));
+                            }
+                        }
+                    }
+                }
+                pairs
+            }
+        };
+        if pairs.is_empty() {
+            return Err(cx.error(
+                "pairs",
+                Problem::Nothing("no pair of robot spheres to keep apart".into()),
+            ));
+        }
+        let task = cbf_core::robot::SelfCollision::new(
+            spheres,
+            pairs,
+            cx.task.gain,
+            self.margin,
+            gamma,
+            cx.criticality_word(),
+        )
+        .map_err(|e| cx.bad("margin", e))?;
+        Ok(cx.add(builder, task))
     }
 }
