@@ -194,7 +194,7 @@ impl Figure {
                 if panel.log10 {
                     format!("{:.0e}", 10f64.powf(*y))
                 } else {
-                    tick_label(*y)
+                    tick_label(*y, y1 - y0)
                 }
             })
             .label_style((FONT, 13))
@@ -233,8 +233,11 @@ fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A short label for a tick at `y`: four significant decimals, no float noise.
-fn tick_label(y: f64) -> String {
+/// A short label for a tick at `y` on an axis spanning `span`: four significant decimals, no
+/// float noise (a tick within `1e-9 span` of zero, which the axis's steps put at `-2.8e-17`
+/// rather than 0, is labelled `0`).
+fn tick_label(y: f64, span: f64) -> String {
+    let y = if y.abs() <= 1e-9 * span.abs() { 0.0 } else { y };
     if y != 0.0 && y.abs() < 1e-3 {
         return format!("{y:.1e}");
     }
@@ -346,11 +349,14 @@ mod tests {
 
     #[test]
     fn tick_labels_are_short() {
-        assert_eq!(tick_label(0.6000000000000001), "0.6");
-        assert_eq!(tick_label(-0.2), "-0.2");
-        assert_eq!(tick_label(0.0), "0");
-        assert_eq!(tick_label(2.5e-5), "2.5e-5");
-        assert_eq!(tick_label(15.0), "15");
+        assert_eq!(tick_label(0.6000000000000001, 1.0), "0.6");
+        assert_eq!(tick_label(-0.2, 1.0), "-0.2");
+        assert_eq!(tick_label(0.0, 1.0), "0");
+        assert_eq!(tick_label(2.5e-5, 1e-4), "2.5e-5");
+        assert_eq!(tick_label(15.0, 30.0), "15");
+        // The axis's own step noise at zero.
+        assert_eq!(tick_label(-2.8e-17, 0.5), "0");
+        assert_eq!(tick_label(-5.6e-17, 1.0), "0");
     }
 
     #[test]
