@@ -342,14 +342,48 @@ impl TaskReport {
     }
 }
 
-/// The reports of every task of `controller` after its latest step.
+/// Relative tolerance under which a velocity limit counts as active (binding), as cbf-core's
+/// diagnostics count a row: `max_i - |u_i| <= 1e-7 (1 + max_i)`.
+const BOUND_ACTIVE_TOLERANCE: f64 = 1e-7;
+
+/// The reports of every task of `controller` after its latest step, in the order of `tasks`
+/// (the scenario's: name and whether it is the QP's input bounds, `velocity_limits`).
+///
+/// A `velocity_limits` task is no row of the QP but its bounds `|u_i| <= max_i`: its report, as
+/// its column of the `cbf run` trace, has `h` the input-limit margin `min_i (max_i - |u_i|)`
+/// ([`CoreController::input_limit_margin`], rad/s), one value; it is safety-critical (no slack,
+/// `rho = 1`, slack weight 0) and active when some `|u_i|` is at its bound.
 fn task_reports<P: priority::Prioritization>(
     py: Python<'_>,
     controller: &CoreController<RobotSystem, AnySolver, P>,
+    tasks: &[(String, bool)],
 ) -> Vec<TaskReport> {
-    controller
-        .reports()
-        .map(|r| TaskReport {
+    let mut reports = controller.reports();
+    let bounds = |name: &str| {
+        let limits = controller.input_limits();
+        let margin = controller.input_limit_margin().unwrap_or(f64::INFINITY);
+        let active = limits.is_some_and(|l| {
+            (l.max().iter().zip(controller.u()))
+                .any(|(m, u)| m - u.abs() <= BOUND_ACTIVE_TOLERANCE * (1.0 + m))
+        });
+        TaskReport {
+            name: name.to_owned(),
+            safety: true,
+            h: PyArray1::from_slice(py, &[margin]).unbind(),
+            slack: 0.0,
+            rho: 1.0,
+            active,
+            slack_weight: 0.0,
+        }
+    };
+    let mut out = Vec::with_capacity(tasks.len());
+    for (name, is_bounds) in tasks {
+        if *is_bounds {
+            out.push(bounds(name));
+            continue;
+        }
+        let Some(r) = reports.next() else { break };
+        out.push(TaskReport {
             name: r.name.to_owned(),
             safety: r.slack_index.is_none(),
             h: PyArray1::from_slice(py, r.h).unbind(),
@@ -357,7 +391,16 @@ fn task_reports<P: priority::Prioritization>(
             rho: r.rho,
             active: r.any_active(),
             slack_weight: r.slack_weight,
-        })
+        });
+    }
+    out
+}
+
+/// The tasks of `scenario` in order: name, and whether the kind is the QP's input bounds
+/// (`velocity_limits`, no task of the controller).
+fn scenario_tasks(scenario: &Scenario) -> Vec<(String, bool)> {
+    (scenario.tasks.iter())
+        .map(|t| (t.name.clone(), !t.kind.kind().is_task()))
         .collect()
 }
 
@@ -377,7 +420,7 @@ enum Inner {
 /// The paper's controller over a robot and tasks.
 ///
 /// Controller(robot, tasks, stack, *, kappa=30.0, l=1000.0, insertion="inert", backend=None,
-/// switch="rotate", conflict_damping=None, events=None, q0=None)
+/// switch="rotate", conflict_damping=None, events=None, q0=None, obstacles=None, spheres=None)
 ///
 /// * tasks: Task objects (cbf_stack.ee_position(...), ...) or dicts of a scenario file's
 ///   [[tasks]] keys;
@@ -390,16 +433,25 @@ enum Inner {
 ///   cbf_stack.backends() (default "active-set"); conflict_damping: "off" or
 ///   {"floor": .., "onset": .., "rate": ..};
 /// * events: priority changes given up front, dicts with the keys of push_event (kind, t, ...);
-/// * q0: if given, the visual tasks' points must be in front of their cameras there.
+/// * q0: if given, the visual tasks' points must be in front of their cameras there;
+/// * obstacles: what collision tasks avoid, a scenario file's [[obstacles]] as dicts:
+///   {"name": .., "kind": "sphere", "center": [x, y, z], "radius": r} (m, base frame) or
+///   {"name": .., "kind": "plane", "normal": [nx, ny, nz], "offset": d} (unit normal, m; the
+///   free side is normal . x >= offset);
+/// * spheres: the spheres on the robot's links for the collision and self_collision tasks,
+///   [robot] spheres: "panda" (the built-in Panda's set) or a list of
+///   {"link": .., "xyz": [x, y, z], "radius": r} (xyz in the link's frame, m; radius m).
 ///
 /// The defaults of kappa, l, insertion and switch are the paper configuration's (the embedded
 /// scenario paper-fig3). The arguments are checked as a scenario file is: errors name the key
-/// (`Controller: tasks[1].gain: must be a finite number > 0, got -1`).
+/// (`Controller: tasks[1].gain: must be a finite number > 0, got -1`; the spheres are the
+/// file's `robot.spheres[k]`, the obstacles `obstacles[k]`).
 #[pyclass(unsendable, module = "cbf_stack")]
 struct Controller {
     inner: Inner,
     n: usize,
-    names: Vec<String>,
+    /// The tasks in the order given: name, and whether it is the input bounds.
+    tasks: Vec<(String, bool)>,
     scenario: Option<Scenario>,
 }
 
@@ -494,7 +546,7 @@ impl Controller {
 #[pymethods]
 impl Controller {
     #[new]
-    #[pyo3(signature = (robot, tasks, stack, *, kappa=30.0, l=1000.0, insertion="inert", backend=None, switch="rotate", conflict_damping=None, events=None, q0=None))]
+    #[pyo3(signature = (robot, tasks, stack, *, kappa=30.0, l=1000.0, insertion="inert", backend=None, switch="rotate", conflict_damping=None, events=None, q0=None, obstacles=None, spheres=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Bound<'_, Robot>,
@@ -508,6 +560,8 @@ impl Controller {
         conflict_damping: Option<&Bound<'_, PyAny>>,
         events: Option<&Bound<'_, PyAny>>,
         q0: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        spheres: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let robot = robot.get();
         let chain = &robot.chain;
@@ -552,6 +606,14 @@ impl Controller {
             "q0".into(),
             toml::Value::Array(vec![toml::Value::Float(0.0); n]),
         );
+        // The collision geometry, as `[robot] spheres` and `[[obstacles]]` (checked by the
+        // scenario code: errors name `robot.spheres[k].radius`, `obstacles[k].normal`).
+        if let Some(spheres) = spheres.filter(|s| !s.is_none()) {
+            robot_table.insert("spheres".into(), to_toml(spheres, "spheres")?);
+        }
+        if let Some(obstacles) = obstacles.filter(|o| !o.is_none()) {
+            file.insert("obstacles".into(), to_toml(obstacles, "obstacles")?);
+        }
         file.insert("robot".into(), toml::Value::Table(robot_table));
         file.insert("tasks".into(), toml::Value::Array(specs));
         let text = toml::to_string(&file).map_err(value_error)?;
@@ -588,11 +650,10 @@ impl Controller {
                     sim::scenario::Problem::Controller(e),
                 ))
             })?;
-        let names = controller.task_names().map(str::to_owned).collect();
         let mut this = Self {
             inner: Inner::Live(Box::new(controller)),
             n,
-            names,
+            tasks: scenario_tasks(&scenario),
             scenario: None,
         };
         if let Some(events) = events {
@@ -602,7 +663,8 @@ impl Controller {
                     let d = e.cast::<PyDict>().map_err(|_| {
                         PyTypeError::new_err("events must be dicts of an event's keys")
                     })?;
-                    let kwargs = d.clone();
+                    // A copy: the caller's dict is left as it was.
+                    let kwargs = d.copy()?;
                     let kind: String = d
                         .get_item("kind")?
                         .ok_or_else(|| value_error("an event needs a kind"))?
@@ -661,11 +723,10 @@ impl Controller {
     fn from_scenario(path: Option<PathBuf>, name: Option<String>) -> PyResult<Self> {
         let scenario = load_scenario(path, name.as_deref())?;
         let built = build(&scenario, &RunOptions::default()).map_err(value_error)?;
-        let names = built.controller.task_names().map(str::to_owned).collect();
         Ok(Self {
             n: scenario.q0.len(),
             inner: Inner::Scenario(Box::new(built)),
-            names,
+            tasks: scenario_tasks(&scenario),
             scenario: Some(scenario),
         })
     }
@@ -756,8 +817,10 @@ impl Controller {
 
     /// Sets the target of the tracking task `task` (one with a constant target) between steps:
     /// `position` in the task's units and frame (m, base frame for ee_position; rad for
-    /// joint_posture; normalised image units for visual_point), `velocity` (units/s, default 0)
-    /// the feed-forward sigma_d' of its row.
+    /// joint_posture; normalised image units for visual_point; roll, pitch, yaw, rad, base
+    /// frame for ee_orientation; x, y, z (m) then roll, pitch, yaw (rad) for ee_pose),
+    /// `velocity` (units/s, default 0; for the angles their rates, rad/s) the feed-forward
+    /// sigma_d' of its row. An ee_pose target with a moving xyz or rpy is not settable.
     #[pyo3(signature = (task, position, velocity=None))]
     fn set_target(
         &mut self,
@@ -789,22 +852,22 @@ impl Controller {
     /// units), slack, rho, active, slack_weight).
     fn reports(&self, py: Python<'_>) -> PyResult<Vec<TaskReport>> {
         match &self.inner {
-            Inner::Live(c) => Ok(task_reports(py, c)),
+            Inner::Live(c) => Ok(task_reports(py, c, &self.tasks)),
             Inner::Scenario(b) => {
                 if b.hierarchy.is_some() {
                     return Err(value_error(
                         "the strict hierarchy (controller = \"hqp\") has no per-task reports",
                     ));
                 }
-                Ok(task_reports(py, &b.controller))
+                Ok(task_reports(py, &b.controller, &self.tasks))
             }
         }
     }
 
-    /// The tasks' names, in the order they were given.
+    /// The tasks' names, in the order they were given (a velocity_limits task included).
     #[getter]
     fn task_names(&self) -> Vec<String> {
-        self.names.clone()
+        self.tasks.iter().map(|(name, _)| name.clone()).collect()
     }
 
     /// Number of joints (the length of `q` and `u`).
@@ -840,7 +903,7 @@ impl Controller {
     }
 
     fn __repr__(&self) -> String {
-        format!("Controller(tasks={:?}, dof={})", self.names, self.n)
+        format!("Controller(tasks={:?}, dof={})", self.task_names(), self.n)
     }
 }
 

@@ -37,6 +37,12 @@ __all__ = [
     "ee_position",
     "visual_point",
     "keep_set",
+    "ee_orientation",
+    "ee_pose",
+    "velocity_limits",
+    "collision",
+    "self_collision",
+    "field_of_view",
     "run_scenario",
     "embedded_scenarios",
     "backends",
@@ -59,8 +65,10 @@ class Task:
 
     The keyword arguments are the entry's keys (docs/scenarios.md), checked when a
     :class:`Controller` is built. The functions :func:`joint_limits`, :func:`joint_posture`,
-    :func:`ee_position`, :func:`visual_point` and :func:`keep_set` build each kind with its keys
-    spelled out; ``Task`` takes any kind the scenario files know.
+    :func:`ee_position`, :func:`visual_point`, :func:`keep_set`, :func:`ee_orientation`,
+    :func:`ee_pose`, :func:`velocity_limits`, :func:`collision`, :func:`self_collision` and
+    :func:`field_of_view` build each kind with its keys spelled out; ``Task`` takes any kind the
+    scenario files know.
     """
 
     def __init__(self, kind: str, name: str, **keys: Any) -> None:
@@ -113,16 +121,25 @@ def ee_position(
     alpha: float,
     target: Any,
     offset: Optional[Sequence[float]] = None,
+    link: Optional[str] = None,
     safety: Optional[bool] = None,
 ) -> Task:
-    """The tip's position: ``h = -gain |p - p_d(t)|^2``, m^2; soft unless ``safety=True``.
+    """A link's position: ``h = -gain |p - p_d(t)|^2``, m^2; soft unless ``safety=True``.
 
-    ``p`` is the point ``offset`` (m, tip frame; default the tip origin) in the base frame;
-    ``target``: ``p_d``, m, base frame, 3 values or a trajectory (see :func:`joint_posture`),
-    settable between steps with :meth:`Controller.set_target`. ``alpha``: 1/s.
+    ``p`` is the point ``offset`` (m, in the frame of ``link``; default its origin) in the base
+    frame; ``link``: any link of the chain (default the tip); ``target``: ``p_d``, m, base
+    frame, 3 values or a trajectory (see :func:`joint_posture`), settable between steps with
+    :meth:`Controller.set_target`. ``alpha``: 1/s.
     """
     return Task(
-        "ee_position", name, gain=gain, alpha=alpha, target=target, offset=offset, safety=safety
+        "ee_position",
+        name,
+        gain=gain,
+        alpha=alpha,
+        target=target,
+        offset=offset,
+        link=link,
+        safety=safety,
     )
 
 
@@ -165,13 +182,14 @@ def keep_set(
     center: Sequence[float],
     radius: float,
     offset: Optional[Sequence[float]] = None,
+    link: Optional[str] = None,
     safety: Optional[bool] = None,
 ) -> Task:
-    """Keep the tip inside a ball: ``h = gain (radius^2 - |p - center|^2)``, m^2;
+    """Keep a point of a link inside a ball: ``h = gain (radius^2 - |p - center|^2)``, m^2;
     safety-critical unless ``safety=False``.
 
-    ``center``: m, base frame; ``radius``: m; ``offset``: the controlled point, m, tip frame.
-    ``alpha``: 1/s.
+    ``center``: m, base frame; ``radius``: m; ``offset``: the controlled point, m, in the frame
+    of ``link`` (any link of the chain, default the tip). ``alpha``: 1/s.
     """
     return Task(
         "keep_set",
@@ -181,6 +199,163 @@ def keep_set(
         center=center,
         radius=radius,
         offset=offset,
+        link=link,
+        safety=safety,
+    )
+
+
+def ee_orientation(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    target: Any,
+    link: Optional[str] = None,
+    safety: Optional[bool] = None,
+) -> Task:
+    """A link's orientation: ``h = -gain theta^2``, rad^2; soft unless ``safety=True``.
+
+    ``theta`` in ``[0, pi]`` is the angle of ``R_d^T R``, ``R`` the orientation of ``link`` (any
+    link of the chain, default the tip) in the base frame; ``target``: ``R_d`` as ``[roll,
+    pitch, yaw]``, rad, base frame (URDF convention ``R_d = Rz(yaw) Ry(pitch) Rx(roll)``), or a
+    trajectory of them (their rates give the target's angular velocity). A constant target is
+    settable between steps with :meth:`Controller.set_target` (3 angles, rad; ``velocity``
+    their rates, rad/s). ``alpha``: 1/s.
+    """
+    return Task(
+        "ee_orientation", name, gain=gain, alpha=alpha, target=target, link=link, safety=safety
+    )
+
+
+def ee_pose(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    target: Dict[str, Any],
+    position_weight: Optional[float] = None,
+    orientation_weight: Optional[float] = None,
+    link: Optional[str] = None,
+    safety: Optional[bool] = None,
+) -> Task:
+    """A link's pose (pink's FrameTask as one barrier with one slack):
+    ``h = -gain (w_p |p - p_d|^2 + w_R theta^2)``, dimensionless; soft unless ``safety=True``.
+
+    ``p``, ``R``: the origin (m) and orientation of ``link`` (any link of the chain, default the
+    tip), base frame; ``theta`` the angle of ``R_d^T R`` as in :func:`ee_orientation`.
+    ``target``: ``{"xyz": [x, y, z], "rpy": [roll, pitch, yaw]}`` (m; rad, ``R_d = Rz(yaw)
+    Ry(pitch) Rx(roll)``; base frame), each a constant or a trajectory. ``position_weight``
+    ``w_p`` > 0, 1/m^2, and ``orientation_weight`` ``w_R`` > 0, 1/rad^2 (default 1 each).
+    With both constant, the target is settable between steps with
+    :meth:`Controller.set_target` (6 values: xyz, m, then rpy, rad). ``alpha``: 1/s.
+    """
+    return Task(
+        "ee_pose",
+        name,
+        gain=gain,
+        alpha=alpha,
+        target=target,
+        position_weight=position_weight,
+        orientation_weight=orientation_weight,
+        link=link,
+        safety=safety,
+    )
+
+
+def velocity_limits(
+    name: str, *, scale: Optional[float] = None, max: Optional[Sequence[float]] = None
+) -> Task:
+    """Joint velocity limits as hard bounds of the QP: ``|u_i| <= scale max_i``, rad/s (m/s for
+    a prismatic joint). No barrier: no ``gain``, ``alpha`` or ``safety``; always enforced.
+
+    ``max``: one value > 0 per joint, rad/s (default the robot's: the URDF's ``<limit
+    velocity>``, the built-in Panda's data sheet, 2.175 rad/s for joints 1 to 4 and 2.61 for 5
+    to 7); ``scale`` in ``(0, 1]`` (default 1). Its ``h`` in :meth:`Controller.reports` (and
+    the trace) is the smallest margin ``min_i (scale max_i - |u_i|)``, rad/s. One per
+    controller. Every QP stays feasible with the joint limits: ``u = 0`` meets both while ``q``
+    is inside its limits (docs/method.md#input-limits).
+    """
+    return Task("velocity_limits", name, scale=scale, max=max)
+
+
+def collision(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    margin: Optional[float] = None,
+    obstacles: Optional[Sequence[str]] = None,
+    links: Optional[Sequence[str]] = None,
+    safety: Optional[bool] = None,
+) -> Task:
+    """Collision barriers between the robot's spheres and the obstacles, one row per (sphere,
+    obstacle) pair: ``h = gain (d - margin)``, m; safety-critical unless ``safety=False``.
+
+    ``d = |c_i - c_o| - r_i - r_o`` for a sphere obstacle, ``d = normal . c_i - offset - r_i``
+    for a plane (base frame, m); the robot's spheres are the ``spheres=`` and the obstacles the
+    ``obstacles=`` of :class:`Controller` (both needed). ``margin`` >= 0, m (default 0);
+    ``obstacles``: the obstacles' names (default all); ``links``: the links whose spheres take
+    part (default all). ``alpha``: 1/s.
+    """
+    return Task(
+        "collision",
+        name,
+        gain=gain,
+        alpha=alpha,
+        margin=margin,
+        obstacles=obstacles,
+        links=links,
+        safety=safety,
+    )
+
+
+def self_collision(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    margin: Optional[float] = None,
+    pairs: Optional[Sequence[Sequence[str]]] = None,
+    safety: Optional[bool] = None,
+) -> Task:
+    """Self-collision barriers between the robot's own spheres, one row per pair:
+    ``h = gain (|c_i - c_j| - r_i - r_j - margin)``, m; safety-critical unless ``safety=False``.
+
+    The spheres are the ``spheres=`` of :class:`Controller`. ``pairs``: ``[[link_a, link_b],
+    ...]``, the pairs of spheres on those links (default every pair of spheres on links at least
+    two joints apart); ``margin`` >= 0, m (default 0). ``alpha``: 1/s.
+    """
+    return Task(
+        "self_collision", name, gain=gain, alpha=alpha, margin=margin, pairs=pairs, safety=safety
+    )
+
+
+def field_of_view(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    camera: Dict[str, Sequence[float]],
+    point: Sequence[float],
+    half_angle: float,
+    safety: Optional[bool] = None,
+) -> Task:
+    """Keep a world point in a camera's cone of view:
+    ``h = gain (cos(angle(z_c, point - c)) - cos(half_angle))``, dimensionless; safety-critical
+    unless ``safety=False``.
+
+    ``camera``: ``{"xyz": [..], "rpy": [..]}``, its pose in the tip frame (m, rad), ``z_c`` its
+    optical axis and ``c`` its origin, as for :func:`visual_point`; ``point``: m, base frame;
+    ``half_angle``: the cone's half-angle, rad, in ``(0, pi)``. ``alpha``: 1/s.
+    """
+    return Task(
+        "field_of_view",
+        name,
+        gain=gain,
+        alpha=alpha,
+        camera=camera,
+        point=point,
+        half_angle=half_angle,
         safety=safety,
     )
 

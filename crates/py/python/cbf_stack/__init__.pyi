@@ -62,6 +62,7 @@ def ee_position(
     alpha: float,
     target: Union[Vector, Trajectory],
     offset: Optional[Vector] = None,
+    link: Optional[str] = None,
     safety: Optional[bool] = None,
 ) -> Task: ...
 def visual_point(
@@ -82,6 +83,59 @@ def keep_set(
     center: Vector,
     radius: float,
     offset: Optional[Vector] = None,
+    link: Optional[str] = None,
+    safety: Optional[bool] = None,
+) -> Task: ...
+def ee_orientation(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    target: Union[Vector, Trajectory],
+    link: Optional[str] = None,
+    safety: Optional[bool] = None,
+) -> Task: ...
+def ee_pose(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    target: Mapping[str, Union[Vector, Trajectory]],
+    position_weight: Optional[float] = None,
+    orientation_weight: Optional[float] = None,
+    link: Optional[str] = None,
+    safety: Optional[bool] = None,
+) -> Task: ...
+def velocity_limits(
+    name: str, *, scale: Optional[float] = None, max: Optional[Vector] = None
+) -> Task: ...
+def collision(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    margin: Optional[float] = None,
+    obstacles: Optional[Sequence[str]] = None,
+    links: Optional[Sequence[str]] = None,
+    safety: Optional[bool] = None,
+) -> Task: ...
+def self_collision(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    margin: Optional[float] = None,
+    pairs: Optional[Sequence[Sequence[str]]] = None,
+    safety: Optional[bool] = None,
+) -> Task: ...
+def field_of_view(
+    name: str,
+    *,
+    gain: float,
+    alpha: float,
+    camera: Mapping[str, Vector],
+    point: Vector,
+    half_angle: float,
     safety: Optional[bool] = None,
 ) -> Task: ...
 
@@ -116,6 +170,8 @@ class Controller:
         conflict_damping: Union[None, Literal["off"], Mapping[str, float]] = None,
         events: Optional[Sequence[Mapping[str, Any]]] = None,
         q0: Optional[Vector] = None,
+        obstacles: Optional[Sequence[Mapping[str, Any]]] = None,
+        spheres: Union[None, Literal["panda"], Sequence[Mapping[str, Any]]] = None,
     ) -> None: ...
     @staticmethod
     def from_scenario(path: Optional[PathLike] = None, name: Optional[str] = None) -> Controller: ...
