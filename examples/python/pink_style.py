@@ -1,4 +1,5 @@
-"""A Panda tracking a moving target under its joint limits, pink-style (docs/python.md)."""
+"""A Panda tracking a moving target under its joint and velocity limits, pink-style
+(docs/python.md)."""
 import time
 
 import numpy as np
@@ -9,6 +10,7 @@ robot = cs.Robot.panda()
 q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])  # rad
 p0 = robot.fk(q)[:3, 3]
 tasks = [cs.joint_limits("limits", gain=1.0, alpha=5.0),  # safety: q_min < q < q_max
+         cs.velocity_limits("speed"),  # hard bounds |u_i| <= the data sheet's 2.175-2.61 rad/s
          cs.ee_position("reach", gain=1.0, alpha=10.0, target=p0)]  # h = -|p - p_d|^2, m^2
 controller = cs.Controller(robot, tasks, [["reach"]], l=1e9)  # dear slack: tight tracking
 dt, u, times, peak = 0.002, np.zeros(robot.dof), [], 0.0
@@ -20,8 +22,7 @@ for k in range(5000):  # 10 s at 500 Hz
     start = time.perf_counter()
     controller.step(q, t, out=u)
     times.append(time.perf_counter() - start)
-    # Velocity limits are not a task yet: the controller does not enforce the Panda's
-    # 2.175-2.61 rad/s; this loop checks them (peak |u_j| / limit_j, must stay < 1).
+    # The controller enforces the velocity limits; this loop measures how close u comes.
     peak = max(peak, np.max(np.abs(u) / robot.velocity_limits))
     q += dt * u
 error = np.linalg.norm(robot.fk(q)[:3, 3] - target)  # q after the last step, target of it

@@ -11,3 +11,11 @@ def test_pink_style_example():
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "step: median" in done.stdout and "tracking error" in done.stdout
+
+
+def test_pose_around_obstacle_example():
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "python" / "pose_around_obstacle.py")],
+        capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "closest to the ball" in done.stdout
