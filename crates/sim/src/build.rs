@@ -468,7 +468,10 @@ impl cbf_core::Target for TaskTarget {
         match self {
             TaskTarget::Scenario(t) => cbf_core::Target::set(t, position, velocity),
             TaskTarget::Settable(t) => t.set(position, velocity),
-            TaskTarget::Pose(pose) => cbf_core::Target::set(&mut pose.0, position, velocity),
+            // Built only when the position or the orientation moves: a function of time.
+            TaskTarget::Pose(_) => Err(cbf_core::SetTargetError::NotSettable {
+                why: "the pose target is a function of time",
+            }),
         }
     }
 }
