@@ -17,9 +17,11 @@ use crate::error::ConfigError;
 ///
 /// so `|u_i| <= max_i` always holds. Where a joint-limit bound asks for more than the limit
 /// (`q` outside its limits, recovering) it is clipped to the limit: the joint returns at full
-/// speed, the velocity limit is never broken and the step never falls back for it. With `q`
-/// inside its limits `u = 0` meets every bound, so the limits never make a QP infeasible that
-/// was feasible without them (docs/method.md#input-limits). The solved command is clamped into
+/// speed, the velocity limit is never broken and the clipping itself never makes the step fall
+/// back. With `q` inside its limits `u = 0` meets every bound, so a QP whose other safety rows
+/// hold at `u = 0` (each inside its set and not moving out of it) stays feasible with the limits;
+/// one that needs `|u_i| > max_i` for a dense safety row (a collision row already violated, say)
+/// may not (docs/method.md#input-limits). The solved command is clamped into
 /// `[-max_i, max_i]` (a backend meets bounds to its tolerance, about 1e-9), so the limits hold
 /// exactly.
 ///

@@ -16,10 +16,13 @@
 //!   orientation, driven to a target given in roll, pitch and yaw (one row each,
 //!   `h = -gain theta^2`, `h = -gain (w_p |p - p_d|^2 + w_R theta^2)`).
 //! * [`FieldOfView`]: a world point kept inside a cone around a camera's optical axis.
+//! * [`Collision`], [`SelfCollision`]: [`RobotSphere`]s on the links kept off [`Obstacle`]s
+//!   (spheres, planes) and off each other, one row per pair, `h = gain (d - margin)` in m.
 //! * [`joint_limits`]: the joint-limit task from the chain's URDF limits; [`velocity_limits`]:
 //!   its joint velocity limits as [`InputLimits`] (bounds of the QP, not a task).
 //!
-//! (docs/method.md#orientation-pose-and-field-of-view, docs/method.md#input-limits)
+//! (docs/method.md#orientation-pose-and-field-of-view, docs/method.md#collision-and-self-collision,
+//! docs/method.md#input-limits)
 
 use std::cell::RefCell;
 

@@ -541,6 +541,14 @@ fn collision_keys() {
         "a pair needs two different links",
     );
     assert_rejected(
+        "self-collision-pair-twice",
+        &with_task(
+            "name = \"s\"\nkind = \"self_collision\"\ngain = 1.0\nalpha = 5.0\npairs = [[\"panda_link1\", \"panda_link5\"], [\"panda_link5\", \"panda_link1\"]]",
+        ),
+        "tasks[3].pairs[1]",
+        "the pair ['panda_link5', 'panda_link1'] is pairs[0] already",
+    );
+    assert_rejected(
         "self-collision-margin",
         &with_task(
             "name = \"s\"\nkind = \"self_collision\"\ngain = 1.0\nalpha = 5.0\nmargin = nan",
@@ -678,6 +686,32 @@ fn collision_tasks_need_spheres_obstacles_and_known_names() {
         )),
         "robot.spheres[0].link",
         "'panda_hand' is not a link of the chain",
+    );
+    let floor =
+        "[[obstacles]]\nname = \"floor\"\nkind = \"plane\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.0";
+    // The Panda's spheres on panda_link0 (fixed) and panda_link1 (on joint 1's axis) reach
+    // below the mount plane, and no joint lifts them: every QP would be infeasible.
+    assert_rejected(
+        "collision-fixed-sphere-under-the-floor",
+        &with_spheres(&with_tables(&format!("{floor}\n\n[[tasks]]\n{COLLISION}"))),
+        "tasks[3].links",
+        "a sphere on panda_link0 is -0.0019 m from obstacle floor (margin 0 m) and no joint moves it away",
+    );
+    assert_rejected(
+        "collision-sphere-on-the-axis-under-the-floor",
+        &with_spheres(&with_tables(&format!(
+            "{floor}\n\n[[tasks]]\n{COLLISION}\nlinks = [\"panda_link1\", \"panda_link7\"]"
+        ))),
+        "tasks[3].links",
+        "a sphere on panda_link1 is",
+    );
+    assert_rejected(
+        "collision-link-without-sphere",
+        &with_tables(&format!(
+            "{ball}\n\n[[tasks]]\n{COLLISION}\nlinks = [\"panda_link7\", \"panda_link3\"]\n\n[[robot.spheres]]\nlink = \"panda_link7\"\nradius = 0.05"
+        )),
+        "tasks[3].links[1]",
+        "no robot sphere is on panda_link3",
     );
     assert_rejected(
         "self-collision-no-spheres",

@@ -100,13 +100,15 @@ impl Kind for Collision {
                 frame_on_link(cx.chain, Some(link), &[0.0; 3])
                     .map_err(|p| cx.error(&format!("links[{k}]"), p))?;
             }
-            spheres.retain(|(link, _)| links.contains(link));
-            if spheres.is_empty() {
+            if let Some((k, link)) = (links.iter().enumerate())
+                .find(|(_, link)| !spheres.iter().any(|(on, _)| on == *link))
+            {
                 return Err(cx.error(
-                    "links",
-                    Problem::Nothing("no robot sphere is on these links".into()),
+                    &format!("links[{k}]"),
+                    Problem::Nothing(format!("no robot sphere is on {link}")),
                 ));
             }
+            spheres.retain(|(link, _)| links.contains(link));
         }
         if scenario.obstacles.is_empty() {
             return Err(scenario.error(
@@ -141,14 +143,17 @@ impl Kind for Collision {
                 chosen
             }
         };
+        let chosen_names: Vec<&str> = (chosen.iter())
+            .map(|&o| scenario.obstacles[o].name.as_str())
+            .collect();
         let mut obstacles = Vec::with_capacity(chosen.len());
         for o in chosen {
-            let obstacle = scenario.obstacles[o].obstacle().map_err(|e| {
-                scenario.error(format!("obstacles[{o}]"), Problem::Controller(e))
-            })?;
+            let obstacle = scenario.obstacles[o]
+                .obstacle()
+                .map_err(|e| scenario.error(format!("obstacles[{o}]"), Problem::Controller(e)))?;
             obstacles.push(obstacle);
         }
-        let pairs = cbf_core::robot::Collision::all_pairs(spheres.len(), obstacles.len());
+        let pairs = moving_pairs(cx, &spheres, &obstacles, &chosen_names, self.margin)?;
         let spheres = spheres.into_iter().map(|(_, s)| s).collect();
         let task = cbf_core::robot::Collision::new(
             spheres,
@@ -162,4 +167,73 @@ impl Kind for Collision {
         .map_err(|e| cx.bad("margin", e))?;
         Ok(cx.add(builder, task))
     }
+}
+
+/// Every (robot sphere, obstacle) pair, but those of a sphere that no joint moves (on the base
+/// link, or a link fixed to it), which keep a constant distance: such a pair is left out when it
+/// holds (a row that can never bind) and is an error otherwise. At the checked configuration
+/// (`q0`), a pair within `margin` (m) that no joint can move apart (its row's gradient is zero:
+/// a sphere on the axis of the only joints that move it, facing a plane) is an error too: every
+/// step's QP would be infeasible.
+///
+/// # Errors
+/// A pair of those two kinds, naming `links`.
+fn moving_pairs(
+    cx: &TaskContext<'_>,
+    spheres: &[(String, cbf_core::robot::RobotSphere)],
+    obstacles: &[cbf_core::robot::Obstacle],
+    names: &[&str],
+    margin: f64,
+) -> Result<Vec<(usize, usize)>, ScenarioError> {
+    // A fixed sphere's centre is the same at every configuration: the cache's own, q = 0.
+    let rest = robot_kin::KinematicsCache::new(cx.chain);
+    let n = cx.chain.dof();
+    let mut jacobian = vec![0.0; 3 * n];
+    let mut pairs = Vec::with_capacity(spheres.len() * obstacles.len());
+    for (i, (link, sphere)) in spheres.iter().enumerate() {
+        let fixed = sphere.frame().moved_by() == 0;
+        let kinematics = match cx.checked {
+            Some(checked) if !fixed => checked,
+            _ => &rest,
+        };
+        let centre = (kinematics.position_jacobian(sphere.frame(), &mut jacobian))
+            .map_err(|e| cx.error("links", Problem::Kinematics(e)))?;
+        for (o, obstacle) in obstacles.iter().enumerate() {
+            let (normal, distance) = match *obstacle {
+                cbf_core::robot::Obstacle::Sphere { center, radius } => {
+                    let away = centre - nalgebra::Vector3::from(center);
+                    (away.normalize(), away.norm() - sphere.radius() - radius)
+                }
+                cbf_core::robot::Obstacle::Plane { normal, offset } => {
+                    let normal = nalgebra::Vector3::from(normal);
+                    (normal, normal.dot(&centre) - offset - sphere.radius())
+                }
+            };
+            if distance >= margin && fixed {
+                continue;
+            }
+            // |n^T J| per joint: zero for a fixed sphere, or one no joint can move away.
+            let stuck = fixed
+                || (cx.checked.is_some()
+                    && (0..n).all(|j| {
+                        let column = nalgebra::Vector3::new(
+                            jacobian[j],
+                            jacobian[n + j],
+                            jacobian[2 * n + j],
+                        );
+                        normal.dot(&column).abs() <= 1e-12
+                    }));
+            if distance < margin && stuck {
+                return Err(cx.error(
+                    "links",
+                    Problem::Nothing(format!(
+                        "a sphere on {link} is {distance:.4} m from obstacle {} (margin {margin} m) and no joint moves it away: its row could never hold; leave {link} out with links = [...]",
+                        names[o]
+                    )),
+                ));
+            }
+            pairs.push((i, o));
+        }
+    }
+    Ok(pairs)
 }

@@ -60,14 +60,8 @@ impl Kind for EeOrientation {
         let gamma = cx.gamma()?;
         let frame = cx.frame_on(self.link.as_deref(), &[0.0; 3])?;
         let target = cx.target(&self.target)?;
-        let task = FrameOrientation::new(
-            frame,
-            cx.task.gain,
-            target,
-            gamma,
-            cx.criticality_word(),
-        )
-        .map_err(|e| cx.bad("target", e))?;
+        let task = FrameOrientation::new(frame, cx.task.gain, target, gamma, cx.criticality_word())
+            .map_err(|e| cx.bad("target", e))?;
         Ok(cx.add(builder, task))
     }
 

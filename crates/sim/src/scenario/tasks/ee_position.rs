@@ -1,5 +1,5 @@
-//! `kind = "ee_position"`: `h = -gain |p - p_d(t)|^2`, m^2, with `p` the point `offset` (m, tip
-//! frame) of `link` (default the tip) and `target` `p_d` (m, base frame; 3 values, a constant or a trajectory).
+//! `kind = "ee_position"`: `h = -gain |p - p_d(t)|^2`, m^2, with `p` the point `offset` (m, in the
+//! frame of `link`) on `link` (default the tip) and `target` `p_d` (m, base frame; 3 values, a constant or a trajectory).
 
 use super::{check, Builder, FieldResult, Kind};
 use crate::build::{frame_on_link, TaskContext};

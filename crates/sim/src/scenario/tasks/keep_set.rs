@@ -1,4 +1,4 @@
-//! `kind = "keep_set"`: `h = gain (radius^2 - |p - center|^2)`, m^2: the point `offset` (m, tip
+//! `kind = "keep_set"`: `h = gain (radius^2 - |p - center|^2)`, m^2: the point `offset` (m, in the
 //! frame of `link`, default the tip) stays inside the ball of `center` (m, base frame) and `radius` (m);
 //! safety-critical by default.
 

@@ -89,7 +89,6 @@ pub(crate) trait Kind: Sized {
 /// Generates [`TaskKind`], [`TaskParams`] and their dispatch from the list of kinds.
 macro_rules! kinds {
     ($($variant:ident => $module:ident :: $ty:ident,)*) => {
-        $(pub mod $module;)*
         $(pub use $module::$ty;)*
 
         /// Which kind of task a `[[tasks]]` entry is (its `kind` word).
@@ -216,6 +215,19 @@ macro_rules! kinds {
         }
     };
 }
+
+// The kinds' modules, declared here rather than by `kinds!` so that rustfmt visits them.
+pub mod collision;
+pub mod ee_orientation;
+pub mod ee_pose;
+pub mod ee_position;
+pub mod field_of_view;
+pub mod joint_limits;
+pub mod joint_posture;
+pub mod keep_set;
+pub mod self_collision;
+pub mod velocity_limits;
+pub mod visual_point;
 
 kinds! {
     JointLimits => joint_limits::JointLimits,

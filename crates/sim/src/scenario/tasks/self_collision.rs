@@ -8,8 +8,8 @@ use super::collision::margin;
 use super::{Builder, FieldResult, Kind};
 use crate::build::{frame_on_link, TaskContext};
 use crate::scenario::geometry::robot_spheres;
-use cbf_core::robot::RobotSphere;
 use crate::scenario::{Problem, ScenarioError};
+use cbf_core::robot::RobotSphere;
 use serde::Deserialize;
 
 /// Barriers between the robot's own spheres.
@@ -42,14 +42,27 @@ impl Kind for SelfCollision {
             if pairs.is_empty() {
                 return Err((
                     "pairs".into(),
-                    Problem::BadList("list at least one pair (or leave pairs out: the default pairs)".into()),
+                    Problem::BadList(
+                        "list at least one pair (or leave pairs out: the default pairs)".into(),
+                    ),
                 ));
             }
             for (k, [a, b]) in pairs.iter().enumerate() {
                 if a == b {
                     return Err((
                         format!("pairs[{k}]"),
-                        Problem::BadList(format!("a pair needs two different links, got '{a}' twice")),
+                        Problem::BadList(format!(
+                            "a pair needs two different links, got '{a}' twice"
+                        )),
+                    ));
+                }
+                let same = |[c, d]: &[String; 2]| (a, b) == (c, d) || (a, b) == (d, c);
+                if let Some(first) = pairs[..k].iter().position(same) {
+                    return Err((
+                        format!("pairs[{k}]"),
+                        Problem::BadList(format!(
+                            "the pair ['{a}', '{b}'] is pairs[{first}] already (each pair makes its rows once)"
+                        )),
                     ));
                 }
             }

@@ -68,7 +68,8 @@ impl Kind for VelocityLimits {
 
     fn add_to(&self, cx: &TaskContext<'_>, builder: Builder) -> Result<Builder, ScenarioError> {
         let earlier = &cx.scenario.tasks[..cx.index];
-        if let Some(first) = (earlier.iter()).position(|t| t.kind.kind() == TaskKind::VelocityLimits)
+        if let Some(first) =
+            (earlier.iter()).position(|t| t.kind.kind() == TaskKind::VelocityLimits)
         {
             return Err(cx.error(
                 "kind",
