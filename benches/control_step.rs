@@ -10,7 +10,8 @@
 //! times, so that the solver's warm start sees what it sees in the control loop (consecutive
 //! states 1 ms apart; the wrap from t = 30 s back to 0 happens once per 30,001 iterations).
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use sim::build::build;
 use sim::scenario::{default_scenario, embedded, ControllerSpec, Scenario};
 use sim::simulate::{run_scenario, NoObserver, RunOptions};
@@ -26,22 +27,7 @@ fn control_step(c: &mut Criterion) {
     let n_states = states.len() / dof;
 
     let mut group = c.benchmark_group("control_step");
-    for backend in qp_backends::available_backends() {
-        let options = RunOptions {
-            backend: Some((*backend).to_owned()),
-            ..RunOptions::default()
-        };
-        let mut controller = build(&scenario, &options).expect("it builds").controller;
-        let mut k = 0;
-        group.bench_function(*backend, |b| {
-            b.iter(|| {
-                // (A compare, not `%`: a 64-bit division would take tens of cycles per step.)
-                k = if k + 1 == n_states { 0 } else { k + 1 };
-                let (t, q) = (k as f64 * scenario.dt, &states[k * dof..(k + 1) * dof]);
-                black_box(controller.step(q, t).expect("a valid state"))
-            })
-        });
-    }
+    bench_backends(&mut group, &scenario, &states, dof);
     // The strict hierarchy of QPs (the baseline) on the same states: one QP per level, its
     // levels switched at the events (a level change re-sizes its QPs, at the events only).
     for backend in qp_backends::available_backends() {
@@ -74,24 +60,36 @@ fn panda_pose_step(c: &mut Criterion) {
         .load()
         .expect("it loads");
     let (states, dof) = run_states(&scenario);
-    let n_states = states.len() / dof;
     let mut group = c.benchmark_group("panda_pose_step");
+    bench_backends(&mut group, &scenario, &states, dof);
+    group.finish();
+}
+
+/// One bench per backend in `group`: the scenario's controller stepped through `states` (`dof`
+/// joint angles per step) in order, at their own times.
+fn bench_backends(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    scenario: &Scenario,
+    states: &[f64],
+    dof: usize,
+) {
+    let n_states = states.len() / dof;
     for backend in qp_backends::available_backends() {
         let options = RunOptions {
             backend: Some((*backend).to_owned()),
             ..RunOptions::default()
         };
-        let mut controller = build(&scenario, &options).expect("it builds").controller;
+        let mut controller = build(scenario, &options).expect("it builds").controller;
         let mut k = 0;
         group.bench_function(*backend, |b| {
             b.iter(|| {
+                // (A compare, not `%`: a 64-bit division would take tens of cycles per step.)
                 k = if k + 1 == n_states { 0 } else { k + 1 };
                 let (t, q) = (k as f64 * scenario.dt, &states[k * dof..(k + 1) * dof]);
                 black_box(controller.step(q, t).expect("a valid state"))
             })
         });
     }
-    group.finish();
 }
 
 /// The joint angles of every step of `scenario`'s closed-loop run, in one buffer, and the
