@@ -296,6 +296,17 @@ fn project(out: &mut [f64], scale: f64, dir: &Vector3<f64>, j: &[f64]) {
     }
 }
 
+/// [`project`] of the columns `from..` of `j` (row-major 3 x n) into `out` (length `n - from`).
+#[inline]
+fn project_from(out: &mut [f64], scale: f64, dir: &Vector3<f64>, j: &[f64], from: usize) {
+    let n = from + out.len();
+    let (jx, jy, jz) = (&j[from..n], &j[n + from..2 * n], &j[2 * n + from..3 * n]);
+    let (dx, dy, dz) = (scale * dir.x, scale * dir.y, scale * dir.z);
+    for (((o, &x), &y), &z) in out.iter_mut().zip(jx).zip(jy).zip(jz) {
+        *o = dx * x + dy * y + dz * z;
+    }
+}
+
 /// Robot spheres kept clear of static obstacles: one row per (sphere, obstacle) pair,
 /// `h = gain (d - margin)` (m times `gain`), with the clearance `d` (m) of the pair
 ///
@@ -591,15 +602,10 @@ impl Task<RobotSystem> for SelfCollision {
             } else {
                 (j, -self.gain, mi)
             };
-            let (jx, rest) = kin.rows(far).split_at(n);
-            let (jy, jz) = rest.split_at(n);
-            let (nx, ny, nz) = (scale * normal.x, scale * normal.y, scale * normal.z);
-            // The far sphere's columns from its `moved_by` on are 0 already.
-            let columns = dh_dq.iter_mut().zip(jx.iter().zip(jy).zip(jz)).enumerate();
-            for (k, (o, ((&x, &y), &z))) in columns {
-                let value = nx * x + ny * y + nz * z;
-                *o = if k >= lo { value } else { 0.0 };
-            }
+            // The columns before `lo` are those of joints moving both spheres: 0.
+            let (both, between) = dh_dq.split_at_mut(lo);
+            both.fill(0.0);
+            project_from(between, scale, &normal, kin.rows(far), lo);
         }
         Ok(())
     }

@@ -821,6 +821,20 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     fn fill_qp(&mut self) -> Result<(), FallbackReason> {
         let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
         let inert = self.insertion == InsertionForm::Inert;
+        // The bounds first: a safety row that they imply is left out of G (below).
+        if self.has_bounds {
+            safety_bounds(
+                &self.a,
+                &self.b,
+                &self.bound_rows,
+                &mut self.lb[..n_u],
+                &mut self.ub[..n_u],
+            )?;
+            if let Some(limits) = &self.input_limits {
+                limits.clip(&mut self.lb[..n_u], &mut self.ub[..n_u]);
+            }
+        }
+        let bounds = (self.has_bounds).then(|| (&self.lb[..n_u], &self.ub[..n_u]));
         // The rows of G: the rows not passed as bounds, in row order.
         for ((&(r, soft), g), h) in self
             .dense_rows
@@ -829,7 +843,17 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             .zip(&mut self.h_qp)
         {
             let (rho, scale) = row_gains(&self.rho, soft, inert);
-            for (gz, &a) in g[..n_u].iter_mut().zip(&self.a[r * n_u..(r + 1) * n_u]) {
+            let a = &self.a[r * n_u..(r + 1) * n_u];
+            if let (None, Some((lb, ub))) = (soft, bounds) {
+                if least_within(a, lb, ub) >= self.b[r] {
+                    // `a . u >= b` for every `u` within the bounds: the row binds nothing. It is
+                    // handed over as `0 <= +inf`, which stays the same from step to step.
+                    g[..n_u].fill(0.0);
+                    *h = f64::INFINITY;
+                    continue;
+                }
+            }
+            for (gz, &a) in g[..n_u].iter_mut().zip(a) {
                 *gz = -scale * a;
             }
             if let (Some(s), true) = (soft, self.slack_columns_stale) {
@@ -847,19 +871,6 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
                 *h = if redundant { f64::INFINITY } else { 0.0 };
             }
             self.k_rows_stale = false;
-        }
-        if !self.has_bounds {
-            return Ok(());
-        }
-        safety_bounds(
-            &self.a,
-            &self.b,
-            &self.bound_rows,
-            &mut self.lb[..n_u],
-            &mut self.ub[..n_u],
-        )?;
-        if let Some(limits) = &self.input_limits {
-            limits.clip(&mut self.lb[..n_u], &mut self.ub[..n_u]);
         }
         Ok(())
     }
@@ -1038,8 +1049,10 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
         (0..self.tasks.len()).map(|i| self.report(i).expect("index in range"))
     }
 
-    /// The QP assembled at the last step (for logging, or to hand to another backend). Its
-    /// variables are `u`, then the scaled slacks `sigma_i = sqrt(f_i) delta_i`, `f_i` the
+    /// The QP assembled at the last step (for logging, or to hand to another backend). A dense
+    /// safety row that the step's bounds imply (`a . u >= b` for every `u` within them) is in it
+    /// as a zero row with `h = +inf`, and so is a row of `K` that cannot bind; the solution is
+    /// that of the QP with those rows. Its variables are `u`, then the scaled slacks `sigma_i = sqrt(f_i) delta_i`, `f_i` the
     /// conflict damping's factor on slack `i` at that step ([`TaskReport::slack_weight`] `/ l`;
     /// `sigma = delta` where no conflict is under way).
     pub fn last_qp(&self) -> QpRef<'_> {
@@ -1229,6 +1242,22 @@ fn rhs_error(row: usize, value: f64) -> EvalError {
 /// The insertion gain `rho` of a task's rows (`rho(t)` of its slack `soft`, 1 for a safety task)
 /// and the factor on their `a . u` (`rho` for soft rows in the Inert form, 1 otherwise).
 #[inline]
+/// `min a . u` over the box `lb <= u <= ub` (`-inf` when an unbounded side meets a non-zero
+/// entry; a zero entry adds nothing, whatever its bounds).
+fn least_within(a: &[f64], lb: &[f64], ub: &[f64]) -> f64 {
+    let mut least = 0.0;
+    for ((&a, &lb), &ub) in a.iter().zip(lb).zip(ub) {
+        least += if a > 0.0 {
+            a * lb
+        } else if a < 0.0 {
+            a * ub
+        } else {
+            0.0
+        };
+    }
+    least
+}
+
 fn row_gains(rho: &[f64], soft: Option<usize>, inert: bool) -> (f64, f64) {
     match soft {
         Some(s) => (rho[s], if inert { rho[s] } else { 1.0 }),

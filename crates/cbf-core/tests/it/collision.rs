@@ -645,3 +645,134 @@ fn evaluation_and_steps_allocate_nothing() {
         }
     }
 }
+
+/// A safety row that the step's bounds imply (`a . u >= b` for every `u` inside them) is handed
+/// to the backend as `0 <= +inf`: at 40 random configurations of the Panda with the default
+/// spheres' self-collision rows, collision rows against two balls and two planes, joint and
+/// velocity limits and a soft flange task, every row left out holds over the whole box
+/// (recomputed here from the task's own rows), and the solution is the one of the full QP
+/// (every row put back) solved from scratch by both backends.
+#[test]
+fn rows_the_bounds_imply_are_left_out_without_changing_the_solution() {
+    use cbf_core::InputLimits;
+    use qp_backends::{QpRef, QpSolution, QpStatus, RowMajor};
+    let system = RobotSystem::panda();
+    let chain = system.chain().clone();
+    let spheres = panda_spheres(&chain);
+    let obstacles = obstacles();
+    let collision = || {
+        let pairs = Collision::all_pairs(spheres.len(), obstacles.len());
+        let (spheres, obstacles) = (spheres.clone(), obstacles.clone());
+        Collision::new(
+            spheres,
+            obstacles,
+            pairs,
+            1.0,
+            0.01,
+            linear(5.0),
+            Criticality::Safety,
+        )
+        .unwrap()
+    };
+    let self_collision = || {
+        let pairs = SelfCollision::default_pairs(&spheres);
+        SelfCollision::new(
+            spheres.clone(),
+            pairs,
+            1.0,
+            0.01,
+            linear(5.0),
+            Criticality::Safety,
+        )
+        .unwrap()
+    };
+    let velocity = InputLimits::new([1.0, 1.0, 1.0, 1.0, 1.3, 1.3, 1.3]).unwrap();
+    let mut ctl = ControllerBuilder::new(system.clone())
+        .task("limits", joint_limits(&chain, 1.0, linear(5.0)).unwrap())
+        .task("collision", collision())
+        .task("self", self_collision())
+        .task("reach", reach(&system, [0.3, 0.4, 0.3]))
+        .input_limits(velocity)
+        .slack_weight(10.0)
+        .build::<ActiveSetSolver, _>(alone("reach"), Default::default())
+        .unwrap();
+    let (mut rng, mut probe) = (SplitMix64::new(5), system.clone());
+    let (mut probe_c, mut probe_s) = (collision(), self_collision());
+    probe_c.setup(&probe).unwrap();
+    probe_s.setup(&probe).unwrap();
+    let (mut left_out, mut kept, mut solved) = (0, 0, 0);
+    for k in 0..40 {
+        let q = random_q(&chain, &mut rng);
+        let info = ctl.step(&q, 0.1 * k as f64).unwrap();
+        // A configuration where the spheres already overlap may leave no feasible command.
+        if !info.is_solved() {
+            continue;
+        }
+        solved += 1;
+        // The safety rows as the tasks give them: `a = dh/dq`, `b = -gamma(h)` (dh/dt = 0).
+        let (h_c, a_c) = rows_at(&mut probe_c, &mut probe, &q);
+        let (h_s, a_s) = rows_at(&mut probe_s, &mut probe, &q);
+        let (h, a) = ([h_c, h_s].concat(), [a_c, a_s].concat());
+        let qp = ctl.last_qp();
+        let (n_z, n) = (qp.g.ncols(), q.len());
+        let (lb, ub) = (qp.lb.unwrap(), qp.ub.unwrap());
+        let (mut g_full, mut h_full) = (qp.g.as_slice().to_vec(), qp.h.to_vec());
+        for (r, &h_r) in h.iter().enumerate() {
+            let (row, b) = (&a[r * n..(r + 1) * n], -5.0 * h_r);
+            if qp.h[r] == f64::INFINITY {
+                left_out += 1;
+                assert!(qp.g.row(r).iter().all(|&v| v == 0.0), "row {r}");
+                let least: f64 = (row.iter().enumerate())
+                    .map(|(i, &a)| if a > 0.0 { a * lb[i] } else { a * ub[i] })
+                    .sum();
+                assert!(least >= b, "row {r} can bind: {least} < {b}");
+                for (i, &a) in row.iter().enumerate() {
+                    g_full[r * n_z + i] = -a;
+                }
+                h_full[r] = -b;
+            } else {
+                kept += 1;
+            }
+        }
+        let full = QpRef {
+            g: RowMajor::new("G", &g_full, h_full.len(), n_z).unwrap(),
+            h: &h_full,
+            ..qp
+        };
+        let x = &ctl.last_solution().x;
+        let dims = full.dims();
+        let mut out = QpSolution::new(dims);
+        let mut active = ActiveSetSolver::new(dims, Default::default()).unwrap();
+        assert_eq!(
+            active.solve(&full, &mut out).unwrap().status,
+            QpStatus::Optimal
+        );
+        let gap = x
+            .iter()
+            .zip(&out.x)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            gap < 1e-8,
+            "step {k}: active set on the full QP differs by {gap}"
+        );
+        let mut clarabel = ClarabelSolver::new(dims, Default::default()).unwrap();
+        assert_eq!(
+            clarabel.solve(&full, &mut out).unwrap().status,
+            QpStatus::Optimal
+        );
+        let gap = x
+            .iter()
+            .zip(&out.x)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            gap < 1e-5,
+            "step {k}: Clarabel on the full QP differs by {gap}"
+        );
+    }
+    eprintln!("{solved} steps solved; safety rows left out: {left_out}, kept: {kept}");
+    assert!(solved >= 30, "{solved} of 40 steps solved");
+    assert!(left_out > 10 * kept, "left out {left_out}, kept {kept}");
+    assert!(kept > 0, "no row was kept");
+}

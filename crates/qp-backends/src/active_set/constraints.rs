@@ -13,7 +13,7 @@
 use super::factor::Normal;
 use super::kernels::{bits_equal, dot};
 use crate::problem::{QpError, QpRef};
-use crate::validate::check_finite_row;
+use crate::validate::{all_finite, check_finite_row};
 
 /// Where an internal constraint comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,8 +84,12 @@ pub(super) struct Constraints {
     raw: Vec<f64>,
     /// Normalisation of each row of `[A; G]`, `None` until first computed.
     norms: Vec<Option<RowNorm>>,
-    /// Whether every entry of `norms` is known (entries never go back to `None`).
-    all_normalised: bool,
+    /// Per row of `[A; G]`: whether `norms` does not belong to the cached copy in `raw` (a row
+    /// never normalised, or one that changed while it bound nothing). `raw` always holds finite
+    /// entries (zeros before the first sync).
+    stale: Vec<bool>,
+    /// Number of `true` entries of `stale`.
+    n_stale: usize,
     /// Per row of `G`: whether it was bit-identical to its cached copy at the last sync (runs
     /// of such rows are compared first as one block).
     g_row_kept: Vec<bool>,
@@ -120,7 +124,8 @@ impl Constraints {
             rows: vec![0.0; (m_ineq + m_eq) * n],
             raw: vec![0.0; (m_ineq + m_eq) * n],
             norms: vec![None; m_ineq + m_eq],
-            all_normalised: false,
+            stale: vec![true; m_ineq + m_eq],
+            n_stale: m_ineq + m_eq,
             g_row_kept: vec![false; m_ineq],
             list: Vec::with_capacity(m_ineq + m_eq + 2 * n),
             list_valid: false,
@@ -137,9 +142,11 @@ impl Constraints {
         }
     }
 
-    /// Brings the cached normalisations up to date with `qp`'s rows of `[G; A]`: a row
-    /// bit-identical to the one normalised before keeps its normalisation; any other row is
-    /// checked finite, then normalised (and the list must be rebuilt).
+    /// Brings the cached rows up to date with `qp`'s rows of `[G; A]`: a row bit-identical to
+    /// its cached copy is neither checked nor normalised again; any other row is checked finite
+    /// and, unless it binds nothing (`h_i = +inf`, left out of the list by
+    /// [`Constraints::build`]), normalised (and the list must be rebuilt). The normalisation of a
+    /// row that binds nothing is left stale until it binds again.
     ///
     /// # Errors
     /// [`QpError::NonFiniteMatrix`] naming `"G"` or `"A"`, the row and the column.
@@ -147,17 +154,31 @@ impl Constraints {
         // The common case first: every row as before, compared in two long runs.
         let (a, g) = (qp.a.as_slice(), qp.g.as_slice());
         let (raw_a, raw_g) = self.raw.split_at(a.len());
-        if self.all_normalised && bits_equal(raw_a, a) && bits_equal(raw_g, g) {
-            return Ok(());
+        if !(bits_equal(raw_a, a) && bits_equal(raw_g, g)) {
+            self.sync_changed_rows(qp)?;
         }
         let m_eq = qp.a.nrows();
+        let stale_binds = |(&stale, &h): (&bool, &f64)| stale && h < f64::INFINITY;
+        if self.n_stale > 0
+            && (self.stale[..m_eq].contains(&true)
+                || self.stale[m_eq..].iter().zip(qp.h).any(stale_binds))
+        {
+            self.normalise_stale_rows(qp);
+        }
+        Ok(())
+    }
+
+    /// The row-by-row part of [`Constraints::sync_rows`].
+    fn sync_changed_rows(&mut self, qp: &QpRef<'_>) -> Result<(), QpError> {
+        let m_eq = qp.a.nrows();
         let (m_ineq, n) = (qp.g.nrows(), self.n);
+        let g = qp.g.as_slice();
         // Rows up to `checked_to` are compared one by one (a run whose block differed).
         let (mut i, mut checked_to) = (0, 0);
         while i < m_ineq {
             // A run of rows kept at the last sync (a controller's priority rows, which change
             // only in transitions): one block comparison when it is kept again.
-            if i >= checked_to && self.all_normalised && self.g_row_kept[i] {
+            if i >= checked_to && self.g_row_kept[i] {
                 let end = (i..m_ineq).find(|&j| !self.g_row_kept[j]).unwrap_or(m_ineq);
                 let block = (m_eq + i) * n..(m_eq + end) * n;
                 if bits_equal(&self.raw[block], &g[i * n..end * n]) {
@@ -166,30 +187,61 @@ impl Constraints {
                 }
                 checked_to = end;
             }
-            let kept = self.knows_row(m_eq + i, qp.g.row(i));
-            if !kept {
+            let (r, row) = (m_eq + i, qp.g.row(i));
+            let kept = bits_equal(&self.raw[r * n..(r + 1) * n], row);
+            if !kept && qp.h[i] == f64::INFINITY {
+                // Binds nothing: checked finite and cached, its normalisation left stale.
+                if !all_finite(row) {
+                    return check_finite_row("G", i, row);
+                }
+                self.raw[r * n..(r + 1) * n].copy_from_slice(row);
+                self.mark_stale(r);
+            } else if !kept {
                 let id = self.ineq_id[i];
-                self.renormalise_row(m_eq + i, qp.g.row(i), -1.0, ("G", i), id)?;
+                self.renormalise_row(r, row, -1.0, ("G", i), id)?;
             }
             self.g_row_kept[i] = kept;
             i += 1;
         }
         for i in 0..m_eq {
-            if !self.knows_row(i, qp.a.row(i)) {
+            if !bits_equal(&self.raw[i * n..(i + 1) * n], qp.a.row(i)) {
                 let id = self.eq_id[i];
                 self.renormalise_row(i, qp.a.row(i), 1.0, ("A", i), id)?;
             }
         }
-        self.all_normalised = true;
         Ok(())
     }
 
-    /// Whether row `r` of `[A; G]` is normalised from a row bit-identical to `row`: the per-row
-    /// test of [`Constraints::sync_rows`], inlined into its loop.
-    #[inline(always)]
-    fn knows_row(&self, r: usize, row: &[f64]) -> bool {
-        let n = self.n;
-        self.norms[r].is_some() && bits_equal(&self.raw[r * n..(r + 1) * n], row)
+    fn mark_stale(&mut self, r: usize) {
+        if !self.stale[r] {
+            self.stale[r] = true;
+            self.n_stale += 1;
+        }
+    }
+
+    /// Normalises the rows whose normalisation is stale (never computed, or left out while the
+    /// row bound nothing) and that now bind: every equality, and the rows of `G` with a finite
+    /// `h`. Their entries are those of the cached copy, checked finite.
+    fn normalise_stale_rows(&mut self, qp: &QpRef<'_>) {
+        let m_eq = qp.a.nrows();
+        for r in 0..self.stale.len() {
+            let binds = r < m_eq || qp.h[r - m_eq] < f64::INFINITY;
+            if self.stale[r] && binds {
+                let (row, sign, at, id) = if r < m_eq {
+                    (qp.a.row(r), 1.0, ("A", r), self.eq_id[r])
+                } else {
+                    (
+                        qp.g.row(r - m_eq),
+                        -1.0,
+                        ("G", r - m_eq),
+                        self.ineq_id[r - m_eq],
+                    )
+                };
+                // The row is its cached copy, finite: normalising it cannot fail.
+                let normalised = self.renormalise_row(r, row, sign, at, id);
+                debug_assert!(normalised.is_ok());
+            }
+        }
     }
 
     /// [`Constraints::sync_rows`] for a changed row `r` of `[A; G]` (`sign` is `+1` for `A`, `-1`
@@ -212,6 +264,10 @@ impl Constraints {
         };
         self.raw[r * n..(r + 1) * n].copy_from_slice(row);
         self.norms[r] = Some(norm);
+        if self.stale[r] {
+            self.stale[r] = false;
+            self.n_stale -= 1;
+        }
         match (id, shape_of(norm, r * n, sign)) {
             (_, _) if !self.list_valid => {}
             (Some(id), Some((shape, scale))) => {

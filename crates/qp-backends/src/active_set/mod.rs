@@ -117,6 +117,8 @@ impl ActiveSetSettings {
 ///   definiteness checks and its factorisation;
 /// * a row of `A` or `G` bit-identical to the one normalised before keeps its normalisation (and
 ///   its finiteness check); only changed rows are checked and normalised again;
+/// * a changed row of `G` with `h_i = +inf` (it binds nothing) is checked finite but not
+///   normalised until it binds again;
 /// * while the same rows and bounds are in the constraint list as before (the same ones infinite
 ///   or all-zero), the list keeps its ids: changed rows are rewritten in place and every
 ///   right-hand side is refreshed, and the guess is the previous working set's ids;

@@ -7,8 +7,8 @@ use crate::common;
 
 use common::{assert_kkt, controller_problem, controller_problem_moved, same_x, Problem};
 use qp_backends::{
-    ActiveSetSettings, ActiveSetSolver, AnySettings, AnySolver, Backend, BoundState, QpSolution,
-    QpSolver, QpStatus,
+    ActiveSetSettings, ActiveSetSolver, AnySettings, AnySolver, Backend, BoundState, QpError,
+    QpSolution, QpSolver, QpStatus,
 };
 use test_kit::SplitMix64;
 
@@ -246,6 +246,71 @@ fn cached_structure_follows_every_kind_of_change() {
         );
     }
     assert!(kinds_seen.iter().all(|&k| k > 30), "{kinds_seen:?}");
+}
+
+/// A row that binds nothing (`h = +inf`) is left out without being normalised, but its entries
+/// are still checked: a NaN in it is an error naming it. Whether its entries changed while it was
+/// off or came back to the ones it had, and whether it was ever normalised before, the warm solve
+/// that switches it back on gives the cold solve's status and `x`.
+#[test]
+fn rows_switched_off_are_checked_and_normalised_once_they_bind() {
+    let base = Problem::diagonal(&[2.0, 2.0, 2.0, 20.0, 20.0], vec![0.3, -0.2, 0.1, 0.0, 0.0])
+        .leq(&[-3.0, 1.0, -2.0, -1.0, 0.0], -2.0)
+        .leq(&[0.0, 0.0, 0.0, 1.0, -0.1], 0.0)
+        .leq(&[1.0, -2.0, 0.0, 0.0, 0.5], -0.5)
+        .bounds(vec![-1.0; 5], vec![1.0; 5]);
+    // (what, the change, whether the solve must fail)
+    type Change = (&'static str, fn(&mut Problem), bool);
+    let steps: [Change; 9] = [
+        ("row 0 off", |p| p.h[0] = f64::INFINITY, false),
+        (
+            "row 0 changed while off",
+            |p| p.g[..5].copy_from_slice(&[-1.0, 2.0, -2.0, 0.5, 0.0]),
+            false,
+        ),
+        ("a NaN in row 0 while off", |p| p.g[2] = f64::NAN, true),
+        ("row 0 changed back while off", |p| p.g[2] = -2.0, false),
+        (
+            "row 0 on with its entries of the last solve",
+            |p| p.h[0] = -2.0,
+            false,
+        ),
+        ("row 0 off again", |p| p.h[0] = f64::INFINITY, false),
+        (
+            "row 0 changed while off",
+            |p| p.g[..5].copy_from_slice(&[0.5, 0.0, -3.0, 0.0, 1.0]),
+            false,
+        ),
+        (
+            "row 0 on with its entries changed",
+            |p| p.h[0] = -1.5,
+            false,
+        ),
+        (
+            "row 2 on, never normalised before",
+            |p| p.h[2] = -0.5,
+            false,
+        ),
+    ];
+    let mut prob = base.clone();
+    prob.h[2] = f64::INFINITY;
+    let mut warm = ActiveSetSolver::new(prob.dims(), ActiveSetSettings::default()).unwrap();
+    let mut sol = QpSolution::new(prob.dims());
+    let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
+    assert_matches_cold("row 2 off from the start", &prob, info.status, &sol);
+    for (what, change, fails) in steps {
+        change(&mut prob);
+        match warm.solve(&prob.as_ref(), &mut sol) {
+            Err(QpError::NonFiniteMatrix {
+                what: "G",
+                row: 0,
+                col: 2,
+                ..
+            }) if fails => {}
+            Ok(info) if !fails => assert_matches_cold(what, &prob, info.status, &sol),
+            other => panic!("{what}: {other:?}"),
+        }
+    }
 }
 
 /// `continues_from_last_solve` says what `run_moving_robot(false)` shows: with `warm_start` on,
