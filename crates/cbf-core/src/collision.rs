@@ -226,6 +226,11 @@ struct SphereKinematics {
     /// Sphere `i`'s rows at `jacobians[3 n i .. 3 n (i + 1)]`.
     jacobians: Vec<f64>,
     n: usize,
+    /// The input limits `max_k` (rad/s or m/s per joint), when the controller has them.
+    max_speed: Option<Vec<f64>>,
+    /// With `max_speed`: at `reach[(n + 1) i + k]`, `sum_{j >= k} max_j |J_i[:, j]|`, the
+    /// fastest sphere `i`'s centre can move (m/s) by joints `k..n` within the limits.
+    reach: Vec<f64>,
 }
 
 impl SphereKinematics {
@@ -239,7 +244,28 @@ impl SphereKinematics {
             centres: vec![Vector3::zeros(); n_spheres],
             jacobians: Vec::new(),
             n: 0,
+            max_speed: None,
+            reach: Vec::new(),
         }
+    }
+
+    /// Keeps the input limits, so that [`SphereKinematics::fill`] also bounds each sphere's
+    /// speed ([`SphereKinematics::reach`]).
+    fn limit_inputs(&mut self, n_spheres: usize, max: &[f64]) {
+        self.max_speed = Some(max.to_vec());
+        self.reach = vec![0.0; (max.len() + 1) * n_spheres];
+    }
+
+    /// The fastest sphere `i`'s centre can move (m/s) by joints `from..` within the input
+    /// limits: `sum_{j >= from} max_j |J_i[:, j]|` (`None` without limits).
+    #[inline]
+    fn reach(&self, i: usize, from: usize) -> Option<f64> {
+        self.limits().map(|_| self.reach[(self.n + 1) * i + from])
+    }
+
+    /// The input limits, if they were given and fit the chain.
+    fn limits(&self) -> Option<&[f64]> {
+        self.max_speed.as_deref().filter(|max| max.len() == self.n)
     }
 
     /// Checks that every sphere is on `system`'s chain and sizes the Jacobians.
@@ -262,6 +288,22 @@ impl SphereKinematics {
             if self.used[i] {
                 let rows = &mut self.jacobians[size * i..size * (i + 1)];
                 self.centres[i] = cache.position_jacobian(&sphere.frame, rows)?;
+                if let Some(max) = self.max_speed.as_deref().filter(|m| m.len() == self.n) {
+                    let n = self.n;
+                    let reach = &mut self.reach[(n + 1) * i..(n + 1) * (i + 1)];
+                    let (jx, rest) = rows.split_at(n);
+                    let (jy, jz) = rest.split_at(n);
+                    let mut total = 0.0;
+                    reach[n] = total;
+                    let columns = reach[..n]
+                        .iter_mut()
+                        .zip(max)
+                        .zip(jx.iter().zip(jy).zip(jz));
+                    for ((r, &m), ((&x, &y), &z)) in columns.rev() {
+                        total += m * (x * x + y * y + z * z).sqrt();
+                        *r = total;
+                    }
+                }
             }
         }
         Ok(())
@@ -427,6 +469,12 @@ impl Task<RobotSystem> for Collision {
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
         self.kinematics.setup(&self.spheres, system)
     }
+    /// Keeps the limits: a pair whose `gamma(h)` exceeds the fastest its clearance can shrink
+    /// within them (`gain sum_j max_j |J[:, j]|` over the joints that move the pair apart) is
+    /// written with `dh/dq = 0`, and the controller leaves it out.
+    fn limit_inputs(&mut self, max: &[f64]) {
+        self.kinematics.limit_inputs(self.spheres.len(), max);
+    }
     fn evaluate(
         &mut self,
         system: &RobotSystem,
@@ -452,10 +500,20 @@ impl Task<RobotSystem> for Collision {
                     (normal, normal.dot(&centre) - offset - radius)
                 }
             };
-            rows.h[r] = self.gain * (d - self.margin);
+            let h = self.gain * (d - self.margin);
+            rows.h[r] = h;
             rows.dh_dt[r] = 0.0;
             let dh_dq = &mut rows.dh_dx[r * n..(r + 1) * n];
-            project(dh_dq, self.gain, &normal, kin.rows(i));
+            // Within the input limits `|dh/dt| <= gain * reach`: a row whose `gamma(h)` covers
+            // that holds for every command, and is written as 0 (`Task::limit_inputs`).
+            if kin
+                .reach(i, 0)
+                .is_some_and(|reach| self.gamma.eval(h) >= self.gain * reach)
+            {
+                dh_dq.fill(0.0);
+            } else {
+                project(dh_dq, self.gain, &normal, kin.rows(i));
+            }
         }
         Ok(())
     }
@@ -576,6 +634,12 @@ impl Task<RobotSystem> for SelfCollision {
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
         self.kinematics.setup(&self.spheres, system)
     }
+    /// Keeps the limits: a pair whose `gamma(h)` exceeds the fastest its clearance can shrink
+    /// within them (`gain sum_j max_j |J[:, j]|` over the joints that move the pair apart) is
+    /// written with `dh/dq = 0`, and the controller leaves it out.
+    fn limit_inputs(&mut self, max: &[f64]) {
+        self.kinematics.limit_inputs(self.spheres.len(), max);
+    }
     fn evaluate(
         &mut self,
         system: &RobotSystem,
@@ -589,7 +653,8 @@ impl Task<RobotSystem> for SelfCollision {
         for (r, &(i, j)) in self.pairs.iter().enumerate() {
             let (a, b) = (&self.spheres[i], &self.spheres[j]);
             let (normal, distance) = direction(kin.centres[i] - kin.centres[j]);
-            rows.h[r] = self.gain * (distance - a.radius - b.radius - self.margin);
+            let h = self.gain * (distance - a.radius - b.radius - self.margin);
+            rows.h[r] = h;
             rows.dh_dt[r] = 0.0;
             let dh_dq = &mut rows.dh_dx[r * n..(r + 1) * n];
             // gain n^T (J_i - J_j). A joint that moves both spheres turns (or shifts) them
@@ -602,6 +667,15 @@ impl Task<RobotSystem> for SelfCollision {
             } else {
                 (j, -self.gain, mi)
             };
+            // Within the input limits `|dh/dt| <= gain * reach` (joints `lo..` only): as for
+            // `Collision`, a row that holds for every command is written as 0.
+            if kin
+                .reach(far, lo)
+                .is_some_and(|reach| self.gamma.eval(h) >= self.gain * reach)
+            {
+                dh_dq.fill(0.0);
+                continue;
+            }
             // The columns before `lo` are those of joints moving both spheres: 0.
             let (both, between) = dh_dq.split_at_mut(lo);
             both.fill(0.0);

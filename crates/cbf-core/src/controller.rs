@@ -180,6 +180,9 @@ impl<S: ControlAffine> ControllerBuilder<S> {
                 task: name.clone(),
                 source: Box::new(e),
             })?;
+            if let Some(limits) = &self.input_limits {
+                task.limit_inputs(limits.max());
+            }
             let count = task.n_rows();
             if count == 0 {
                 return Err(ConfigError::NoRows { task: name.clone() });

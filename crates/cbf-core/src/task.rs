@@ -51,6 +51,15 @@ pub trait Task<S: ?Sized>: Send {
     fn single_state_rows(&self) -> Option<&[usize]> {
         None
     }
+    /// Called once when the controller is configured with input limits (`|u_i| <= max_i`,
+    /// [`crate::InputLimits`]; never without them): every command of every step satisfies them.
+    /// A task with many rows may use them to save work. A row that holds for every such `u`
+    /// (`dh/dx g u >= -(dh/dt + dh/dx f + gamma(h))`) may then be written with `dh/dx = 0`, its
+    /// `h` and `dh/dt` as usual: it still holds, and the controller leaves it out of the QP as it
+    /// does every safety row its bounds imply. Default: ignored.
+    fn limit_inputs(&mut self, max: &[f64]) {
+        let _ = max;
+    }
     /// Writes `h`, `dh/dx` and `dh/dt` of every row at state `x` (finite, length `n_x`), time `t` (s).
     ///
     /// # Errors

@@ -61,7 +61,7 @@ fn obstacles() -> Vec<Obstacle> {
 
 /// `h` and `dh/dq` (row-major) of `task` at `q`.
 fn rows_at(
-    task: &mut impl Task<RobotSystem>,
+    task: &mut (impl Task<RobotSystem> + ?Sized),
     system: &mut RobotSystem,
     q: &[f64],
 ) -> (Vec<f64>, Vec<f64>) {
@@ -775,4 +775,93 @@ fn rows_the_bounds_imply_are_left_out_without_changing_the_solution() {
     assert!(solved >= 30, "{solved} of 40 steps solved");
     assert!(left_out > 10 * kept, "left out {left_out}, kept {kept}");
     assert!(kept > 0, "no row was kept");
+}
+
+/// With input limits (`Task::limit_inputs`), a row that holds for every command within them is
+/// written with `dh/dq = 0`: at 40 random configurations of the Panda (its 19 spheres against
+/// two balls and two planes, and its 116 self-collision pairs) and of the exotic URDF arm, every
+/// row written as 0 holds over the whole box `|u_k| <= max_k` (`sum_k |a_k| max_k <= gamma(h)`,
+/// `a` the row of the same task without limits), every other row and every `h` is bit for bit
+/// the task's without limits, and both kinds of row occur.
+#[test]
+fn rows_that_hold_within_the_input_limits_are_written_as_zero() {
+    let cases: Vec<(RobotSystem, Vec<RobotSphere>, Vec<f64>)> = {
+        let panda = RobotSystem::panda();
+        let spheres = panda_spheres(panda.chain());
+        let chain = exotic();
+        let exotic_spheres = RobotSphere::table(&chain, &EXOTIC_SPHERES).unwrap();
+        let n = chain.dof();
+        vec![
+            (panda, spheres, vec![1.0, 1.0, 1.0, 1.0, 1.3, 1.3, 1.3]),
+            (RobotSystem::new(chain), exotic_spheres, vec![0.5; n]),
+        ]
+    };
+    for (system, spheres, max) in cases {
+        let gamma = 5.0;
+        let collision = || {
+            let pairs = Collision::all_pairs(spheres.len(), obstacles().len());
+            let task = Collision::new(
+                spheres.clone(),
+                obstacles(),
+                pairs,
+                2.0,
+                0.01,
+                linear(gamma),
+                Criticality::Safety,
+            );
+            task.unwrap()
+        };
+        let self_collision = || {
+            let pairs = SelfCollision::default_pairs(&spheres);
+            let task = SelfCollision::new(
+                spheres.clone(),
+                pairs,
+                2.0,
+                0.01,
+                linear(gamma),
+                Criticality::Safety,
+            );
+            task.unwrap()
+        };
+        // Each task twice: without and with the limits.
+        type Twice = (Box<dyn Task<RobotSystem>>, Box<dyn Task<RobotSystem>>);
+        let tasks: [Twice; 2] = [
+            (Box::new(collision()), Box::new(collision())),
+            (Box::new(self_collision()), Box::new(self_collision())),
+        ];
+        for (mut plain, mut limited) in tasks {
+            let mut probe = system.clone();
+            plain.setup(&probe).unwrap();
+            limited.setup(&probe).unwrap();
+            limited.limit_inputs(&max);
+            let (n, mut rng) = (max.len(), SplitMix64::new(21));
+            let (mut zeroed, mut kept) = (0, 0);
+            for _ in 0..40 {
+                let q = random_q(system.chain(), &mut rng);
+                let (h, a) = rows_at(&mut *plain, &mut probe, &q);
+                let (h_l, a_l) = rows_at(&mut *limited, &mut probe, &q);
+                assert_eq!(h, h_l);
+                for r in 0..h.len() {
+                    let (row, row_l) = (&a[r * n..(r + 1) * n], &a_l[r * n..(r + 1) * n]);
+                    if row_l.iter().all(|&v| v == 0.0) && row.iter().any(|&v| v != 0.0) {
+                        zeroed += 1;
+                        let fastest: f64 = row.iter().zip(&max).map(|(a, m)| a.abs() * m).sum();
+                        assert!(
+                            fastest <= gamma * h[r],
+                            "row {r}: {fastest} > {}",
+                            gamma * h[r]
+                        );
+                    } else {
+                        kept += 1;
+                        assert_eq!(row, row_l, "row {r}");
+                    }
+                }
+            }
+            eprintln!(
+                "{} rows: {zeroed} written as 0, {kept} kept",
+                plain.n_rows()
+            );
+            assert!(zeroed > 0 && kept > 0, "{zeroed} written as 0, {kept} kept");
+        }
+    }
 }
