@@ -169,6 +169,7 @@ impl Constraints {
     }
 
     /// The row-by-row part of [`Constraints::sync_rows`].
+    #[inline(always)]
     fn sync_changed_rows(&mut self, qp: &QpRef<'_>) -> Result<(), QpError> {
         let m_eq = qp.a.nrows();
         let (m_ineq, n) = (qp.g.nrows(), self.n);
@@ -221,7 +222,9 @@ impl Constraints {
 
     /// Normalises the rows whose normalisation is stale (never computed, or left out while the
     /// row bound nothing) and that now bind: every equality, and the rows of `G` with a finite
-    /// `h`. Their entries are those of the cached copy, checked finite.
+    /// `h`. Their entries are those of the cached copy, checked finite. Runs only on the solves
+    /// where such a row starts to bind again.
+    #[cold]
     fn normalise_stale_rows(&mut self, qp: &QpRef<'_>) {
         let m_eq = qp.a.nrows();
         for r in 0..self.stale.len() {
@@ -249,6 +252,7 @@ impl Constraints {
     /// list. A changed row keeps its place in a valid list (its normal and scale are rewritten
     /// there, the epoch changes) unless it became all-zero; [`Constraints::build`] rewrites the
     /// right-hand sides.
+    #[inline(always)]
     fn renormalise_row(
         &mut self,
         r: usize,
