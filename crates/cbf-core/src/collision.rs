@@ -252,7 +252,9 @@ impl SphereKinematics {
     /// Keeps the input limits, so that [`SphereKinematics::fill`] also bounds each sphere's
     /// speed ([`SphereKinematics::reach`]).
     fn limit_inputs(&mut self, n_spheres: usize, max: &[f64]) {
-        self.max_speed = Some(max.to_vec());
+        // An unlimited joint (`+inf`) as the largest float: it adds nothing for a sphere it does
+        // not move (`0 * inf` would be NaN) and an unbounded speed for one it moves.
+        self.max_speed = Some(max.iter().map(|m| m.min(f64::MAX)).collect());
         self.reach = vec![0.0; (max.len() + 1) * n_spheres];
     }
 
@@ -469,11 +471,14 @@ impl Task<RobotSystem> for Collision {
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
         self.kinematics.setup(&self.spheres, system)
     }
-    /// Keeps the limits: a pair whose `gamma(h)` exceeds the fastest its clearance can shrink
-    /// within them (`gain sum_j max_j |J[:, j]|` over the joints that move the pair apart) is
-    /// written with `dh/dq = 0`, and the controller leaves it out.
+    /// A safety-critical task keeps the limits: a pair whose `gamma(h)` exceeds the fastest its
+    /// clearance can shrink within them (`gain sum_j max_j |J[:, j]|` over the joints that move
+    /// the pair apart) is written with `dh/dq = 0`, and the controller leaves it out. (A soft
+    /// task's row `a . u + delta >= rho b` can bind even then: it keeps its rows.)
     fn limit_inputs(&mut self, max: &[f64]) {
-        self.kinematics.limit_inputs(self.spheres.len(), max);
+        if self.criticality == Criticality::Safety {
+            self.kinematics.limit_inputs(self.spheres.len(), max);
+        }
     }
     fn evaluate(
         &mut self,
@@ -634,11 +639,14 @@ impl Task<RobotSystem> for SelfCollision {
     fn setup(&mut self, system: &RobotSystem) -> Result<(), ConfigError> {
         self.kinematics.setup(&self.spheres, system)
     }
-    /// Keeps the limits: a pair whose `gamma(h)` exceeds the fastest its clearance can shrink
-    /// within them (`gain sum_j max_j |J[:, j]|` over the joints that move the pair apart) is
-    /// written with `dh/dq = 0`, and the controller leaves it out.
+    /// A safety-critical task keeps the limits: a pair whose `gamma(h)` exceeds the fastest its
+    /// clearance can shrink within them (`gain sum_j max_j |J[:, j]|` over the joints that move
+    /// the pair apart) is written with `dh/dq = 0`, and the controller leaves it out. (A soft
+    /// task's row `a . u + delta >= rho b` can bind even then: it keeps its rows.)
     fn limit_inputs(&mut self, max: &[f64]) {
-        self.kinematics.limit_inputs(self.spheres.len(), max);
+        if self.criticality == Criticality::Safety {
+            self.kinematics.limit_inputs(self.spheres.len(), max);
+        }
     }
     fn evaluate(
         &mut self,

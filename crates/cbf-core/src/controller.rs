@@ -824,20 +824,24 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
     fn fill_qp(&mut self) -> Result<(), FallbackReason> {
         let (n_u, n_z) = (self.n_u, self.n_u + self.n_soft);
         let inert = self.insertion == InsertionForm::Inert;
-        // The bounds first: a safety row that they imply is left out of G (below).
+        // The bounds first: a safety row that they imply is left out of G (below). When they
+        // contradict each other, G and h are still written (the step falls back, and `last_qp`
+        // shows this step's problem).
+        let mut bounds_hold = Ok(());
         if self.has_bounds {
-            safety_bounds(
+            bounds_hold = safety_bounds(
                 &self.a,
                 &self.b,
                 &self.bound_rows,
                 &mut self.lb[..n_u],
                 &mut self.ub[..n_u],
-            )?;
-            if let Some(limits) = &self.input_limits {
+            );
+            if let (Some(limits), Ok(())) = (&self.input_limits, &bounds_hold) {
                 limits.clip(&mut self.lb[..n_u], &mut self.ub[..n_u]);
             }
         }
-        let bounds = (self.has_bounds).then(|| (&self.lb[..n_u], &self.ub[..n_u]));
+        let bounds =
+            (self.has_bounds && bounds_hold.is_ok()).then(|| (&self.lb[..n_u], &self.ub[..n_u]));
         // The rows of G: the rows not passed as bounds, in row order.
         for ((&(r, soft), g), h) in self
             .dense_rows
@@ -875,7 +879,7 @@ impl<S: ControlAffine, Q: QpSolver, P: Prioritization> Controller<S, Q, P> {
             }
             self.k_rows_stale = false;
         }
-        Ok(())
+        bounds_hold
     }
 
     fn solve(&mut self) -> Result<qp_backends::QpInfo, QpError> {
@@ -1245,8 +1249,16 @@ fn rhs_error(row: usize, value: f64) -> EvalError {
 /// The insertion gain `rho` of a task's rows (`rho(t)` of its slack `soft`, 1 for a safety task)
 /// and the factor on their `a . u` (`rho` for soft rows in the Inert form, 1 otherwise).
 #[inline]
+fn row_gains(rho: &[f64], soft: Option<usize>, inert: bool) -> (f64, f64) {
+    match soft {
+        Some(s) => (rho[s], if inert { rho[s] } else { 1.0 }),
+        None => (1.0, 1.0),
+    }
+}
+
 /// `min a . u` over the box `lb <= u <= ub` (`-inf` when an unbounded side meets a non-zero
 /// entry; a zero entry adds nothing, whatever its bounds).
+#[inline]
 fn least_within(a: &[f64], lb: &[f64], ub: &[f64]) -> f64 {
     let mut least = 0.0;
     for ((&a, &lb), &ub) in a.iter().zip(lb).zip(ub) {
@@ -1259,11 +1271,4 @@ fn least_within(a: &[f64], lb: &[f64], ub: &[f64]) -> f64 {
         };
     }
     least
-}
-
-fn row_gains(rho: &[f64], soft: Option<usize>, inert: bool) -> (f64, f64) {
-    match soft {
-        Some(s) => (rho[s], if inert { rho[s] } else { 1.0 }),
-        None => (1.0, 1.0),
-    }
 }

@@ -115,7 +115,9 @@ impl TaskReport<'_> {
     }
 
     /// `a_r . u - b_r` of row `r` at the command `u` (`None` if `r >= n_rows()`): `>= 0` means
-    /// the row's unrelaxed CBF condition (paper eq. 10) holds.
+    /// the row's unrelaxed CBF condition (paper eq. 10) holds. A row that a task wrote with
+    /// `a_r = 0` because it holds within the input limits ([`crate::Task::limit_inputs`]) reads
+    /// `-b_r`, its margin at `u = 0`.
     pub fn row_value(&self, r: usize) -> Option<f64> {
         (r < self.n_rows()).then(|| self.rows.a_dot_u(r) - self.rows.b[r])
     }

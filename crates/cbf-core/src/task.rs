@@ -53,10 +53,14 @@ pub trait Task<S: ?Sized>: Send {
     }
     /// Called once when the controller is configured with input limits (`|u_i| <= max_i`,
     /// [`crate::InputLimits`]; never without them): every command of every step satisfies them.
-    /// A task with many rows may use them to save work. A row that holds for every such `u`
-    /// (`dh/dx g u >= -(dh/dt + dh/dx f + gamma(h))`) may then be written with `dh/dx = 0`, its
-    /// `h` and `dh/dt` as usual: it still holds, and the controller leaves it out of the QP as it
-    /// does every safety row its bounds imply. Default: ignored.
+    /// A safety-critical task of a system without drift (`f = 0`, as the robot adapter's) with
+    /// many rows may use them to save work: a row that holds for every such `u`
+    /// (`dh/dx g u >= -(dh/dt + gamma(h))`) may then be written with `dh/dx = 0`, its `h` and
+    /// `dh/dt` as usual. It still holds, and the controller leaves it out of the QP as it does
+    /// every safety row its bounds imply; only [`crate::TaskReport::row_value`] then reads
+    /// `dh/dt + gamma(h)` for it rather than the row's value at `u`. (A soft row,
+    /// `a . u + delta >= rho b`, may bind even then; and with drift, `dh/dx f` leaves `b` with the
+    /// gradient.) Default: ignored.
     fn limit_inputs(&mut self, max: &[f64]) {
         let _ = max;
     }

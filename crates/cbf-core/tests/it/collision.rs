@@ -792,7 +792,17 @@ fn rows_that_hold_within_the_input_limits_are_written_as_zero() {
         let exotic_spheres = RobotSphere::table(&chain, &EXOTIC_SPHERES).unwrap();
         let n = chain.dof();
         vec![
-            (panda, spheres, vec![1.0, 1.0, 1.0, 1.0, 1.3, 1.3, 1.3]),
+            (
+                panda.clone(),
+                spheres.clone(),
+                vec![1.0, 1.0, 1.0, 1.0, 1.3, 1.3, 1.3],
+            ),
+            // An unlimited wrist: rows of spheres it does not move are still written as 0.
+            (
+                panda,
+                spheres,
+                vec![1.0, 1.0, 1.0, 1.0, 1.3, 1.3, f64::INFINITY],
+            ),
             (RobotSystem::new(chain), exotic_spheres, vec![0.5; n]),
         ]
     };
@@ -845,7 +855,10 @@ fn rows_that_hold_within_the_input_limits_are_written_as_zero() {
                     let (row, row_l) = (&a[r * n..(r + 1) * n], &a_l[r * n..(r + 1) * n]);
                     if row_l.iter().all(|&v| v == 0.0) && row.iter().any(|&v| v != 0.0) {
                         zeroed += 1;
-                        let fastest: f64 = row.iter().zip(&max).map(|(a, m)| a.abs() * m).sum();
+                        // (A joint that moves neither sphere adds 0, even unlimited.)
+                        let speed =
+                            |(a, m): (&f64, &f64)| if *a == 0.0 { 0.0 } else { a.abs() * m };
+                        let fastest: f64 = row.iter().zip(&max).map(speed).sum();
                         assert!(
                             fastest <= gamma * h[r],
                             "row {r}: {fastest} > {}",
@@ -863,5 +876,37 @@ fn rows_that_hold_within_the_input_limits_are_written_as_zero() {
             );
             assert!(zeroed > 0 && kept > 0, "{zeroed} written as 0, {kept} kept");
         }
+    }
+}
+
+/// A soft collision task keeps every row whatever the input limits: its row
+/// `a . u + delta >= rho b` can bind even where the safety row could not.
+#[test]
+fn soft_collision_tasks_keep_their_rows_within_the_input_limits() {
+    let mut system = RobotSystem::panda();
+    let spheres = panda_spheres(system.chain());
+    let pairs = SelfCollision::default_pairs(&spheres);
+    let soft = || {
+        let task = SelfCollision::new(
+            spheres.clone(),
+            pairs.clone(),
+            2.0,
+            0.01,
+            linear(5.0),
+            Criticality::Soft,
+        );
+        task.unwrap()
+    };
+    let (mut plain, mut limited) = (soft(), soft());
+    plain.setup(&system).unwrap();
+    limited.setup(&system).unwrap();
+    limited.limit_inputs(&[1.0; 7]);
+    let mut rng = SplitMix64::new(22);
+    for _ in 0..10 {
+        let q = random_q(system.chain(), &mut rng);
+        assert_eq!(
+            rows_at(&mut plain, &mut system, &q),
+            rows_at(&mut limited, &mut system, &q)
+        );
     }
 }

@@ -80,7 +80,8 @@ pub(super) struct Constraints {
     n: usize,
     /// Normalised dense rows: row `r` of `[A; G]` at `r * n`.
     rows: Vec<f64>,
-    /// The raw rows of `[A; G]` that `norms` belong to.
+    /// The rows of `[A; G]` as last synchronised (finite; zeros before the first sync); `norms`
+    /// belong to them except where `stale`.
     raw: Vec<f64>,
     /// Normalisation of each row of `[A; G]`, `None` until first computed.
     norms: Vec<Option<RowNorm>>,
