@@ -655,7 +655,7 @@ fn evaluation_and_steps_allocate_nothing() {
 #[test]
 fn rows_the_bounds_imply_are_left_out_without_changing_the_solution() {
     use cbf_core::InputLimits;
-    use qp_backends::{QpRef, QpSolution, QpStatus, RowMajor};
+    use qp_backends::{QpRef, RowMajor};
     let system = RobotSystem::panda();
     let chain = system.chain().clone();
     let spheres = panda_spheres(&chain);
@@ -740,32 +740,12 @@ fn rows_the_bounds_imply_are_left_out_without_changing_the_solution() {
             ..qp
         };
         let x = &ctl.last_solution().x;
-        let dims = full.dims();
-        let mut out = QpSolution::new(dims);
-        let mut active = ActiveSetSolver::new(dims, Default::default()).unwrap();
-        assert_eq!(
-            active.solve(&full, &mut out).unwrap().status,
-            QpStatus::Optimal
-        );
-        let gap = x
-            .iter()
-            .zip(&out.x)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        let gap = solved_from_scratch::<ActiveSetSolver>(&full, x);
         assert!(
             gap < 1e-8,
             "step {k}: active set on the full QP differs by {gap}"
         );
-        let mut clarabel = ClarabelSolver::new(dims, Default::default()).unwrap();
-        assert_eq!(
-            clarabel.solve(&full, &mut out).unwrap().status,
-            QpStatus::Optimal
-        );
-        let gap = x
-            .iter()
-            .zip(&out.x)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        let gap = solved_from_scratch::<ClarabelSolver>(&full, x);
         assert!(
             gap < 1e-5,
             "step {k}: Clarabel on the full QP differs by {gap}"
@@ -775,6 +755,18 @@ fn rows_the_bounds_imply_are_left_out_without_changing_the_solution() {
     assert!(solved >= 30, "{solved} of 40 steps solved");
     assert!(left_out > 10 * kept, "left out {left_out}, kept {kept}");
     assert!(kept > 0, "no row was kept");
+}
+
+/// The largest `|x_i - y_i|` between `x` and the solution `y` of `qp` solved optimally by a new
+/// `Q` (default settings).
+fn solved_from_scratch<Q: QpSolver>(qp: &qp_backends::QpRef<'_>, x: &[f64]) -> f64 {
+    let mut out = qp_backends::QpSolution::new(qp.dims());
+    let mut solver = Q::new(qp.dims(), Default::default()).unwrap();
+    let status = solver.solve(qp, &mut out).unwrap().status;
+    assert_eq!(status, qp_backends::QpStatus::Optimal);
+    (x.iter().zip(&out.x))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
 }
 
 /// With input limits (`Task::limit_inputs`), a row that holds for every command within them is
