@@ -11,7 +11,7 @@
 //! (`0 <= h_i`); an all-zero row that fails is reported as [`Built::ZeroRowViolated`].
 
 use super::factor::Normal;
-use super::kernels::{bits_equal, dot};
+use super::kernels::{bits_equal, dot, pair_dot};
 use crate::problem::{QpError, QpRef};
 use crate::validate::{all_finite, check_finite_row};
 
@@ -30,8 +30,16 @@ pub(super) enum Origin {
 
 #[derive(Debug, Clone, Copy)]
 enum Shape {
-    Dense { offset: usize },
-    Unit { index: usize, sign: f64 },
+    /// A normalised row stored at `offset`; `pair` names its two non-zero entries when it has
+    /// exactly two (a priority row of `K`, for instance).
+    Dense {
+        offset: usize,
+        pair: Option<[usize; 2]>,
+    },
+    Unit {
+        index: usize,
+        sign: f64,
+    },
 }
 
 /// One normalised constraint.
@@ -66,8 +74,12 @@ enum RowNorm {
     /// One non-zero entry: `row = value * e_index`, `scale = 1/|value|`, `sign = signum(value)`.
     Unit { index: usize, sign: f64, scale: f64 },
     /// Several non-zero entries, normalised (including the row's sign) into `rows` at the row's
-    /// fixed offset; `scale = 1/|row|`.
-    Dense { scale: f64 },
+    /// fixed offset; `scale = 1/|row|`; `pair`: the two non-zero entries when there are exactly
+    /// two.
+    Dense {
+        scale: f64,
+        pair: Option<[usize; 2]>,
+    },
 }
 
 /// The normalised constraint list; equalities come first.
@@ -471,8 +483,18 @@ impl Constraints {
     #[inline]
     pub(super) fn normal(&self, id: usize) -> Normal<'_> {
         match self.list[id].shape {
-            Shape::Dense { offset } => Normal::Dense(&self.rows[offset..offset + self.n]),
+            Shape::Dense { offset, .. } => Normal::Dense(&self.rows[offset..offset + self.n]),
             Shape::Unit { index, sign } => Normal::Unit { index, sign },
+        }
+    }
+
+    /// The two non-zero entries of constraint `id`'s normal when it has exactly two (then `n' x`
+    /// is [`pair_dot`] of them, bit for bit the dense product).
+    #[inline]
+    pub(super) fn pair(&self, id: usize) -> Option<[usize; 2]> {
+        match self.list[id].shape {
+            Shape::Dense { pair, .. } => pair,
+            Shape::Unit { .. } => None,
         }
     }
 
@@ -488,7 +510,11 @@ impl Constraints {
         let n = self.n;
         self.list.iter().zip(equal).all(|(c, &equal)| {
             let value = match c.shape {
-                Shape::Dense { offset } => dot(&self.rows[offset..offset + n], x),
+                Shape::Dense {
+                    offset,
+                    pair: Some(pair),
+                } => pair_dot(&self.rows[offset..offset + n], x, pair),
+                Shape::Dense { offset, .. } => dot(&self.rows[offset..offset + n], x),
                 Shape::Unit { index, sign } => sign * x[index],
             };
             let slack = value - c.rhs;
@@ -529,7 +555,7 @@ fn shape_of(norm: RowNorm, offset: usize, sign: f64) -> Option<(Shape, f64)> {
             },
             scale,
         )),
-        RowNorm::Dense { scale } => Some((Shape::Dense { offset }, scale)),
+        RowNorm::Dense { scale, pair } => Some((Shape::Dense { offset, pair }, scale)),
     }
 }
 
@@ -582,6 +608,7 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> Option<RowNorm> {
     if !sum_sq.is_finite() && !row.iter().all(|v| v.is_finite()) {
         return None;
     }
+    let mut pair = None;
     match nonzeros {
         0 => return Some(RowNorm::Zero),
         1 => {
@@ -594,6 +621,13 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> Option<RowNorm> {
                 sign: row[last].signum(),
                 scale: 1.0 / row[last].abs(),
             });
+        }
+        2 => {
+            let mut usable_at =
+                (row.iter().enumerate()).filter(|(_, v)| v.abs() >= f64::MIN_POSITIVE);
+            if let (Some((a, _)), Some((b, _))) = (usable_at.next(), usable_at.next()) {
+                pair = Some([a, b]);
+            }
         }
         _ => {}
     }
@@ -621,5 +655,5 @@ fn normalise_into(row: &[f64], sign: f64, dst: &mut [f64]) -> Option<RowNorm> {
             0.0
         };
     }
-    Some(RowNorm::Dense { scale })
+    Some(RowNorm::Dense { scale, pair })
 }

@@ -26,13 +26,58 @@
 //! (bounds, priority rows) form the reused prefix and only the task rows, whose Jacobians move
 //! every step, are factored again; a loop whose rows do not change at all pays `O(k^2 + k n)` for
 //! the right-hand sides only.
+//!
+//! Sparse rows cost what their non-zeros cost. Under a diagonal `P`, `V = J0' N` and `X = J0 V`
+//! keep the zeros of `N`, so a bound's column of `V` has one entry and a row with two non-zero
+//! entries (a priority row `sigma_i - kappa^-1 sigma_j`) two: their products with other columns,
+//! and their part of `X lambda`, take one or two multiplications. And a row of `C` is zero
+//! before the first column where it is not (its envelope: `C_im = 0` for `m < lo_i`, as
+//! `(V'V)_im` is), so the substitutions start at the later of two rows' envelopes. A chain of
+//! priority rows has a bidiagonal `C`: a task row's entries against it cost `O(1)` each instead
+//! of `O(k)`. Every term left out is an exact zero, so the results are bit for bit those of the
+//! dense loops.
 
 use super::constraints::Constraints;
+use super::factor::Normal;
 use super::hessian::Hessian;
-use super::kernels::{axpy, dot};
+use super::kernels::{axpy, dot, pair_dot, unit_dot};
 
 /// Relative size below which a pivot of `V'V` means the guessed rows are (nearly) dependent.
 const GRAM_PIVOT_REL_TOL: f64 = 1e-10;
+
+/// Where a column of `V` (and the same column of `X = J0 V`) can be non-zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Support {
+    Dense,
+    /// A bound under a diagonal `P`.
+    One(usize),
+    /// A row with two non-zero entries under a diagonal `P`.
+    Two([usize; 2]),
+}
+
+impl Support {
+    /// The support of constraint `id`'s column of `V`.
+    fn of(hessian: &Hessian, cons: &Constraints, id: usize) -> Self {
+        if !hessian.is_diagonal() {
+            return Support::Dense;
+        }
+        match (cons.normal(id), cons.pair(id)) {
+            (Normal::Unit { index, .. }, _) => Support::One(index),
+            (Normal::Dense(_), Some(pair)) => Support::Two(pair),
+            (Normal::Dense(_), None) => Support::Dense,
+        }
+    }
+}
+
+/// `a . b` for columns with supports `sa`, `sb`: bit for bit [`dot`].
+#[inline]
+fn support_dot(a: &[f64], sa: Support, b: &[f64], sb: Support) -> f64 {
+    match (sa, sb) {
+        (Support::One(i), _) | (_, Support::One(i)) => unit_dot(a, b, i),
+        (Support::Two(pair), _) | (_, Support::Two(pair)) => pair_dot(a, b, pair),
+        (Support::Dense, Support::Dense) => dot(a, b),
+    }
+}
 
 /// Scratch for the check (sized for at most `n` rows).
 #[derive(Debug, Clone)]
@@ -47,6 +92,10 @@ pub(super) struct GuessCheck {
     /// `1 / C_ii` per row of `gram`: the substitutions and the factor's own rows multiply by it,
     /// so that no division lies on their chains of dependent operations.
     inv_pivot: Vec<f64>,
+    /// Per row of `gram`: the first column where it is non-zero (its envelope).
+    lo: Vec<usize>,
+    /// Per column of `v` and `x_dir`: where it can be non-zero.
+    support: Vec<Support>,
     /// The rows (ids and stamps) whose columns of `v`, `x_dir` and rows of `gram` are valid, in
     /// order, for the Hessian of epoch `factor_hessian`.
     factor_ids: Vec<usize>,
@@ -78,6 +127,8 @@ impl GuessCheck {
             x_dir: vec![0.0; n * n],
             gram: vec![0.0; n * n],
             inv_pivot: vec![0.0; n],
+            lo: vec![0; n],
+            support: vec![Support::Dense; n],
             factor_ids: Vec::with_capacity(n),
             factor_stamps: Vec::with_capacity(n),
             factor_hessian: None,
@@ -110,15 +161,17 @@ impl GuessCheck {
         }
         // lambda = (C C')^{-1} (b - N' x0): forward substitution ...
         lambda.clear();
+        // (C's entries before a row's envelope are zero and left out, here and below).
         for (i, &id) in ids.iter().enumerate() {
-            let row = &self.gram[i * n..i * n + i + 1];
+            let lo = self.lo[i];
+            let row = &self.gram[i * n + lo..i * n + i];
             let b = cons.get(id).rhs;
             let mut s = if start.x0_is_zero {
                 b
             } else {
                 -cons.slack(id, start.x0)
             };
-            for (&c, &l) in row.iter().zip(lambda.iter()) {
+            for (&c, &l) in row.iter().zip(&lambda[lo..]) {
                 s -= c * l;
             }
             lambda.push(s * self.inv_pivot[i]);
@@ -128,7 +181,9 @@ impl GuessCheck {
             let (head, tail) = lambda.split_at_mut(i + 1);
             let mut s = head[i];
             for (m, &lm) in tail.iter().enumerate() {
-                s -= self.gram[(i + 1 + m) * n + i] * lm;
+                if self.lo[i + 1 + m] <= i {
+                    s -= self.gram[(i + 1 + m) * n + i] * lm;
+                }
             }
             head[i] = s * self.inv_pivot[i];
         }
@@ -139,8 +194,20 @@ impl GuessCheck {
         }
         // x = x0 + X lambda.
         x.copy_from_slice(start.x0);
-        for (col, &l) in self.x_dir.chunks_exact(n).zip(lambda.iter()) {
-            axpy(l, col, x);
+        for ((col, &l), &support) in self
+            .x_dir
+            .chunks_exact(n)
+            .zip(lambda.iter())
+            .zip(&self.support)
+        {
+            match support {
+                Support::One(i) => x[i] += l * col[i],
+                Support::Two([i, j]) => {
+                    x[i] += l * col[i];
+                    x[j] += l * col[j];
+                }
+                Support::Dense => axpy(l, col, x),
+            }
         }
         true
     }
@@ -181,13 +248,17 @@ impl GuessCheck {
                 &mut self.x_dir[j * n..(j + 1) * n],
             );
             hessian.j0t_and_back(cons.normal(id), v, x_dir);
+            self.support[j] = Support::of(hessian, cons, id);
         }
         // Rows `valid..k` of the Cholesky factor of the Gram matrix V'V (row-major lower triangle).
         for (i, &id) in ids.iter().enumerate().skip(valid) {
+            // Row i's envelope so far: its first non-zero column (`i` while there is none).
+            self.lo[i] = i;
             for j in 0..=i {
-                let mut s = dot(&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
+                let (vi, vj) = (&self.v[i * n..(i + 1) * n], &self.v[j * n..(j + 1) * n]);
+                let mut s = support_dot(vi, self.support[i], vj, self.support[j]);
                 let diag = s;
-                for m in 0..j {
+                for m in self.lo[i].max(self.lo[j])..j {
                     s -= self.gram[i * n + m] * self.gram[j * n + m];
                 }
                 if i == j {
@@ -198,7 +269,11 @@ impl GuessCheck {
                     self.gram[i * n + i] = pivot;
                     self.inv_pivot[i] = 1.0 / pivot;
                 } else {
-                    self.gram[i * n + j] = s * self.inv_pivot[j];
+                    let c = s * self.inv_pivot[j];
+                    self.gram[i * n + j] = c;
+                    if c != 0.0 && self.lo[i] == i {
+                        self.lo[i] = j;
+                    }
                 }
             }
             self.factor_ids.push(id);

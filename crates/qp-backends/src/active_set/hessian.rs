@@ -57,6 +57,11 @@ impl Hessian {
         self.epoch
     }
 
+    /// Whether the factored `P` is diagonal (then `J0' n` and `J0 v` keep the zeros of `n`, `v`).
+    pub(super) fn is_diagonal(&self) -> bool {
+        self.diagonal
+    }
+
     /// Whether the cache holds a validated, factored `P` bit-identical to `p`.
     pub(super) fn holds(&self, p: &[f64]) -> bool {
         self.valid && bits_equal(&self.cached, p)

@@ -19,6 +19,19 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + tail
 }
 
+/// `a . b` when `a` is zero outside its entries `pair`: the same number as [`dot`], bit for bit
+/// (the two products are the only terms that can be non-zero, and `dot` adds them to `+0`).
+#[inline]
+pub(super) fn pair_dot(a: &[f64], b: &[f64], [i, j]: [usize; 2]) -> f64 {
+    (0.0 + a[i] * b[i]) + a[j] * b[j]
+}
+
+/// `a . b` when `a` is zero outside its entry `i`: the same number as [`dot`], bit for bit.
+#[inline]
+pub(super) fn unit_dot(a: &[f64], b: &[f64], i: usize) -> f64 {
+    0.0 + a[i] * b[i]
+}
+
 /// Whether `a` and `b` hold bit-identical numbers (no NaN semantics: a NaN equals the same NaN,
 /// `0.0` differs from `-0.0`). Compared as `u64` words by the platform's `memcmp`, to which the
 /// standard library hands `[u64]` equality: already at the length of one row (n ~ 10) it costs

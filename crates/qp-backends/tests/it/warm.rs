@@ -390,3 +390,84 @@ fn supports_warm_start_says_whether_a_guess_is_used() {
         }
     }
 }
+
+/// The controller's QP for a chain of `n_task` soft tasks (each on its own level): task rows that
+/// pull `u` apart (their directions turn with `phase`), the chain's priority rows
+/// `delta_i - delta_{i+1} / kappa <= 0`, the other pairs switched off (`h = +inf`, as the
+/// controller writes the rows the chain implies), and bounds on `u`. `coupling` adds off-diagonal
+/// entries to `P`'s `u` block (a dense `P`).
+fn chain_problem(n_task: usize, phase: f64, coupling: f64) -> Problem {
+    let c = common::Controller {
+        n_u: 7,
+        n_d: n_task,
+        l: 1000.0,
+    };
+    let mut p = c.base();
+    for i in 0..c.n_u - 1 {
+        p.p[i * c.n() + i + 1] = coupling;
+        p.p[(i + 1) * c.n() + i] = coupling;
+    }
+    for m in 0..n_task {
+        let angle = phase + 2.0 * std::f64::consts::PI * m as f64 / n_task as f64;
+        let a: Vec<f64> = (0..c.n_u)
+            .map(|j| (angle + 0.7 * j as f64).sin() * (1.0 + 0.1 * j as f64))
+            .collect();
+        let (row, h) = c.task_row(&a, m, 0.05 + 0.005 * m as f64);
+        p = p.leq(&row, h);
+    }
+    for i in 0..n_task {
+        for j in i + 1..n_task {
+            let h = if j == i + 1 { 0.0 } else { f64::INFINITY };
+            p = p.leq(&c.priority_row(i, j, 2.7), h);
+        }
+    }
+    let mut lb = vec![-0.4; c.n()];
+    let mut ub = vec![0.4; c.n()];
+    for k in c.n_u..c.n() {
+        (lb[k], ub[k]) = (f64::NEG_INFINITY, f64::INFINITY);
+    }
+    p.bounds(lb, ub)
+}
+
+/// A deep chain of priority rows moving step by step: the warm path (its guess of about `n`
+/// rows, most of them two-entry priority rows and bounds, factored with their sparse columns and
+/// the factor's envelope) gives the cold answers, under a diagonal `P` (sparse columns) and a
+/// dense one (dense columns), and takes the guess on most steps.
+#[test]
+fn deep_chains_of_priority_rows_warm_solve_as_cold_ones() {
+    for (coupling, what) in [(0.0, "diagonal P"), (0.3, "dense P")] {
+        let dims = chain_problem(8, 0.0, coupling).dims();
+        let mut warm = ActiveSetSolver::new(dims, ActiveSetSettings::default()).unwrap();
+        let mut sol = QpSolution::new(dims);
+        let mut guessed = 0;
+        for k in 0..120 {
+            let prob = chain_problem(8, 2e-3 * k as f64, coupling);
+            let info = warm.solve(&prob.as_ref(), &mut sol).unwrap();
+            assert_eq!(info.status, QpStatus::Optimal, "{what}, step {k}");
+            // The chain's slacks grow by kappa per level: x spans three decades, and the two
+            // paths agree to the primal tolerance relative to the largest entry.
+            let (info_c, sol_c) = prob.solve_with::<ActiveSetSolver>(cold());
+            assert_eq!(info_c.status, QpStatus::Optimal, "{what}, step {k}");
+            assert_kkt(&format!("{what}, step {k}"), &prob, &sol);
+            assert!(
+                same_x(&sol.x, &sol_c.x, 1e-8),
+                "{what}, step {k}: {:?} vs {:?}",
+                sol.x,
+                sol_c.x
+            );
+            let active = sol.active_ineq.iter().filter(|&&a| a).count()
+                + sol
+                    .active_box
+                    .iter()
+                    .filter(|&&b| b != BoundState::Free)
+                    .count();
+            if info.iterations == 0 && active >= 8 {
+                guessed += 1;
+            }
+        }
+        assert!(
+            guessed >= 100,
+            "{what}: {guessed} of 120 steps took the guess"
+        );
+    }
+}
