@@ -221,7 +221,8 @@ pub(crate) struct ConflictState {
     pub(crate) cos: Vec<f64>,
     /// The main partner's slack per slack.
     pub(crate) with: Vec<Option<usize>>,
-    /// The soft rows' Gram matrix of unit `u`-parts (scratch, `R x R`).
+    /// The Gram matrix of the current row's candidates' unit `u`-parts (scratch, `c x c` of
+    /// `R x R`).
     gram: Vec<f64>,
     /// Whether each soft row has a direction (scratch).
     live: Vec<bool>,
@@ -232,11 +233,12 @@ pub(crate) struct ConflictState {
     warm: Vec<f64>,
     /// Whether `warm` holds coefficients of a measure since the last reset.
     warm_valid: bool,
-    /// `g + N mu` of the projection under way (scratch).
+    /// Per candidate of the projection under way (scratch): `g + N mu`, the coefficients `mu`,
+    /// the cosines `g` with the current row, `1 / (1 + w_j)` and the ridge `w_j`.
     lin: Vec<f64>,
-    /// `1 / (1 + w_j)` per soft row (scratch).
+    mu: Vec<f64>,
+    g_r: Vec<f64>,
     inv_diag: Vec<f64>,
-    /// The ridge `w_j` per soft row (scratch).
     ridge: Vec<f64>,
     /// The rows that may enter the cone of the current row (scratch).
     cand: Vec<usize>,
@@ -271,6 +273,8 @@ impl ConflictState {
             warm: vec![0.0; n_soft_rows * n_soft_rows],
             warm_valid: false,
             lin: vec![0.0; n_soft_rows],
+            mu: vec![0.0; n_soft_rows],
+            g_r: vec![0.0; n_soft_rows],
             inv_diag: vec![0.0; n_soft_rows],
             ridge: vec![0.0; n_soft_rows],
             cand: Vec::with_capacity(n_soft_rows),
@@ -372,106 +376,103 @@ impl ConflictState {
                 self.warm[r * n..(r + 1) * n].fill(0.0);
                 continue;
             }
-            // The live rows of the tasks not below this one, each with its ridge and its cosine
-            // with row r (the row r of the Gram matrix). If none is at an obtuse angle (every
+            // The live rows of the tasks not below this one (the candidates, `c` of them), each
+            // with its ridge and its cosine `g` with row r. If none is at an obtuse angle (every
             // g_j >= 0), mu = 0 is optimal (every term of the objective is >= 0 for mu >= 0):
-            // measure 0.
+            // measure 0. The projection works on compact copies indexed by candidate.
             self.cand.clear();
             let mut obtuse = false;
             for (j, rj) in rows.iter().enumerate() {
                 let degree = rho[rj.slack].min(1.0) * (1.0 - above[own * n_soft + rj.slack]);
                 if rj.slack != own && self.live[j] && degree > 0.0 {
+                    let ci = self.cand.len();
                     self.cand.push(j);
-                    self.ridge[j] = ridge(degree);
-                    self.inv_diag[j] = 1.0 / (1.0 + self.ridge[j]);
+                    self.ridge[ci] = ridge(degree);
+                    self.inv_diag[ci] = 1.0 / (1.0 + self.ridge[ci]);
                     let g = cosine(r, j, &self.inv_norm);
-                    self.gram[r * n + j] = g;
+                    self.g_r[ci] = g;
                     obtuse |= g < 0.0;
                 }
             }
+            let warm_row = &mut self.warm[r * n..(r + 1) * n];
             if !obtuse {
-                self.warm[r * n..(r + 1) * n].fill(0.0);
+                warm_row.fill(0.0);
                 continue;
             }
-            // The Gram matrix among the candidates, the only part the projection reads (rows
-            // of one task need their angle too: both may be in the cone of another task's row).
+            let c = self.cand.len();
+            // The Gram matrix N among the candidates (`c x c`, unit diagonal), the only part the
+            // projection reads (rows of one task need their angle too: both may be in the cone
+            // of another task's row).
+            let gram = &mut self.gram[..c * c];
             for (ci, &j) in self.cand.iter().enumerate() {
-                self.gram[j * n + j] = 1.0;
-                for &l in &self.cand[ci + 1..] {
-                    let c = cosine(j, l, &self.inv_norm);
-                    self.gram[j * n + l] = c;
-                    self.gram[l * n + j] = c;
+                gram[ci * c + ci] = 1.0;
+                for (cl, &l) in self.cand.iter().enumerate().skip(ci + 1) {
+                    let cos = cosine(j, l, &self.inv_norm);
+                    gram[ci * c + cl] = cos;
+                    gram[cl * c + ci] = cos;
                 }
             }
-            // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g, g_j = n_r . n_j, from the
-            // row's coefficients of its last measure (zero for rows no longer candidates),
-            // keeping `lin = g + N mu` (N the Gram matrix of unit rows, unit diagonal) up to
-            // date on the candidates, the only entries read: a coordinate that does not move
-            // costs O(1), one that moves one gather-axpy over the candidates.
-            let warm_row = &mut self.warm[r * n..(r + 1) * n];
+            // Projected Gauss-Seidel on mu' (N + W) mu + 2 mu' g from the row's coefficients of
+            // its last measure (zero for rows no longer candidates), keeping `lin = g + N mu` up
+            // to date: a coordinate that does not move costs O(1), one that moves one axpy.
             if !self.warm_valid {
                 warm_row.fill(0.0);
             }
-            for &j in &self.cand {
-                self.lin[j] = self.gram[r * n + j];
+            let (mu, lin) = (&mut self.mu[..c], &mut self.lin[..c]);
+            for (m, &j) in mu.iter_mut().zip(&self.cand) {
+                *m = warm_row[j];
             }
-            for &j in &self.cand {
-                let start = warm_row[j];
+            lin.copy_from_slice(&self.g_r[..c]);
+            for (ci, &start) in mu.iter().enumerate() {
                 if start > 0.0 {
-                    for &l in &self.cand {
-                        self.lin[l] += start * self.gram[j * n + l];
-                    }
+                    axpy(start, &gram[ci * c..(ci + 1) * c], lin);
                 }
-            }
-            // Rows that left the candidates keep no coefficient.
-            let mut warm = false;
-            for (j, m) in warm_row.iter_mut().enumerate() {
-                if *m != 0.0 && !self.cand.contains(&j) {
-                    *m = 0.0;
-                }
-                warm |= *m != 0.0;
             }
             // From the last coefficients a few sweeps follow the projection as the rows move
             // (each measure goes on converging from the last); from zero, the full count.
+            let warm = mu.iter().any(|&m| m != 0.0);
             let sweeps = if warm { WARM_SWEEPS } else { SWEEPS };
             for _ in 0..sweeps {
                 let mut largest_move = 0.0_f64;
-                for &j in &self.cand {
-                    let old = warm_row[j];
+                for ci in 0..c {
+                    let old = mu[ci];
                     // The gradient without mu_j's own term: g_j + sum_{k != j} N_jk mu_k.
-                    let grad = self.lin[j] - old;
-                    let new = (-grad * self.inv_diag[j]).max(0.0);
+                    let grad = lin[ci] - old;
+                    let new = (-grad * self.inv_diag[ci]).max(0.0);
                     if new != old {
-                        warm_row[j] = new;
+                        mu[ci] = new;
                         let step = new - old;
                         largest_move = largest_move.max(step.abs());
-                        for &l in &self.cand {
-                            self.lin[l] += step * self.gram[j * n + l];
-                        }
+                        axpy(step, &gram[ci * c..(ci + 1) * c], lin);
                     }
                 }
                 // Converged (or a fixed point: the next sweeps would change nothing).
-                if largest_move <= PGS_TOL || self.cand.len() == 1 {
+                if largest_move <= PGS_TOL || c == 1 {
                     break;
                 }
             }
+            // Back into the row's coefficients; rows that left the candidates keep none.
+            warm_row.fill(0.0);
+            for (&m, &j) in mu.iter().zip(&self.cand) {
+                warm_row[j] = m;
+            }
             // The objective |n_r + N mu|^2 + mu' W mu - 1 = mu' lin + g' mu + mu' W mu.
             let mut value = 0.0;
-            for &j in &self.cand {
-                let m = warm_row[j];
-                value += m * (self.lin[j] + self.gram[r * n + j] + self.ridge[j] * m);
+            for ci in 0..c {
+                let m = mu[ci];
+                value += m * (lin[ci] + self.g_r[ci] + self.ridge[ci] * m);
             }
             self.row_measure[r] = rho[own].clamp(0.0, 1.0) * (-value).clamp(0.0, 1.0);
             // The main partner: the row with the largest coefficient.
             let (mut best, mut best_mu) = (None, 0.0);
-            for &j in &self.cand {
-                if self.warm[r * n + j] > best_mu {
-                    (best, best_mu) = (Some(j), self.warm[r * n + j]);
+            for (ci, &m) in mu.iter().enumerate() {
+                if m > best_mu {
+                    (best, best_mu) = (Some(ci), m);
                 }
             }
-            if let Some(j) = best {
-                self.row_with[r] = Some(rows[j].slack);
-                self.row_cos[r] = self.gram[r * n + j];
+            if let Some(ci) = best {
+                self.row_with[r] = Some(rows[self.cand[ci]].slack);
+                self.row_cos[r] = self.g_r[ci];
             }
         }
         self.warm_valid = true;
@@ -688,6 +689,13 @@ fn dot3(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
 }
 
 #[inline]
+/// `y += alpha * x`.
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, &xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
+    }
+}
+
 fn dot(x: &[f64], y: &[f64]) -> f64 {
     x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
