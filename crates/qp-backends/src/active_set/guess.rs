@@ -161,7 +161,7 @@ impl GuessCheck {
         }
         // lambda = (C C')^{-1} (b - N' x0): forward substitution ...
         lambda.clear();
-        // (C's entries before a row's envelope are zero and left out, here and below).
+        // (C's entries before a row's envelope are zero and left out).
         for (i, &id) in ids.iter().enumerate() {
             let lo = self.lo[i];
             let row = &self.gram[i * n + lo..i * n + i];
@@ -181,9 +181,7 @@ impl GuessCheck {
             let (head, tail) = lambda.split_at_mut(i + 1);
             let mut s = head[i];
             for (m, &lm) in tail.iter().enumerate() {
-                if self.lo[i + 1 + m] <= i {
-                    s -= self.gram[(i + 1 + m) * n + i] * lm;
-                }
+                s -= self.gram[(i + 1 + m) * n + i] * lm;
             }
             head[i] = s * self.inv_pivot[i];
         }
