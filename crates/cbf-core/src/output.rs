@@ -201,7 +201,8 @@ mod tests {
     }
 
     /// The default pull-back (used by `AffineOutput`) equals the accumulation over the nonzero
-    /// entries of `dh/dsigma` into a zeroed row bit for bit, signed zeros and NaN included.
+    /// entries of `dh/dsigma` into a zeroed row bit for bit, signed zeros included (and NaN where
+    /// the product has one).
     #[test]
     fn default_pull_back_is_the_accumulated_product_bit_for_bit() {
         #[rustfmt::skip]
@@ -215,8 +216,8 @@ mod tests {
     }
 
     /// `output`'s pull-back through the 3 x 4 `jacobian` equals the accumulation over the nonzero
-    /// entries of `dh/dsigma` into a zeroed row, bit for bit, for every `dh/dsigma` made of zeros
-    /// of both signs, finite values, an infinity and NaN.
+    /// entries of `dh/dsigma` into a zeroed row, bit for bit (any NaN matching any NaN), for every
+    /// `dh/dsigma` made of zeros of both signs, finite values, an infinity and NaN.
     fn assert_pull_back_is_the_accumulated_product(
         output: &impl Output<VelocityResolved>,
         jacobian: &[f64; 12],
@@ -236,7 +237,10 @@ mod tests {
                     }
                     let mut pulled = [9.0; 4];
                     output.pull_back(jacobian, &dh_dsigma, &mut pulled);
-                    let bits = |v: &[f64; 4]| v.map(f64::to_bits);
+                    // Every NaN as one: the sign and payload of an arithmetic NaN are not
+                    // specified (an optimised build folds the reference loop to other bits).
+                    let bits =
+                        |v: &[f64; 4]| v.map(|e| if e.is_nan() { u64::MAX } else { e.to_bits() });
                     assert_eq!(bits(&pulled), bits(&accumulated), "{dh_dsigma:?}");
                 }
             }
