@@ -126,6 +126,10 @@ impl ActiveSetSettings {
 ///   change under an unchanged `P` (the guessed rows are ordered least recently changed first),
 ///   and factors only the rest; while no normal changed at all, an accepted guess is neither
 ///   re-sorted nor re-validated row by row;
+/// * under a diagonal `P`, the check's products with a bound or a row of two non-zero entries (a
+///   priority row) take one or two multiplications, and its Gram factor skips the zeros before
+///   each row's first non-zero entry (a chain of priority rows has a bidiagonal factor); every
+///   term left out is an exact zero, so the numbers are those of the dense loops;
 ///
 /// Changed data is always checked in full. A test walks through every kind of change (a
 /// right-hand side, a row's entries, a bound, a row or bound switched off or on, a row turning
