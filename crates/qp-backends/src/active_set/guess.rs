@@ -32,10 +32,12 @@
 //! entries (a priority row `sigma_i - kappa^-1 sigma_j`) two: their products with other columns,
 //! and their part of `X lambda`, take one or two multiplications. And a row of `C` is zero
 //! before the first column where it is not (its envelope: `C_im = 0` for `m < lo_i`, as
-//! `(V'V)_im` is), so the substitutions start at the later of two rows' envelopes. A chain of
-//! priority rows has a bidiagonal `C`: a task row's entries against it cost `O(1)` each instead
-//! of `O(k)`. Every term left out is an exact zero, so the results are bit for bit those of the
-//! dense loops.
+//! `(V'V)_im` is), so the factor's substitutions start at the later of two rows' envelopes and
+//! the forward solve for `lambda` at the row's own. A chain of priority rows has a bidiagonal
+//! `C`: a task row's entries against it cost `O(1)` each instead of `O(k)`. Every term left out
+//! is an exact zero, so the numbers are those of the dense loops (up to the sign of a zero: a
+//! sum that starts at `-0.0` and only meets zero terms may end at `+0.0` in one and `-0.0` in
+//! the other).
 
 use super::constraints::Constraints;
 use super::factor::Normal;
@@ -69,7 +71,7 @@ impl Support {
     }
 }
 
-/// `a . b` for columns with supports `sa`, `sb`: bit for bit [`dot`].
+/// `a . b` for columns with supports `sa`, `sb`: the number [`dot`] gives, bit for bit.
 #[inline]
 fn support_dot(a: &[f64], sa: Support, b: &[f64], sb: Support) -> f64 {
     match (sa, sb) {

@@ -104,6 +104,34 @@ mod tests {
         }
     }
 
+    /// `pair_dot` and `unit_dot` give `dot`'s number bit for bit when `a` is zero (of either
+    /// sign) outside their entries, whatever the parity of the entries and the length's tail,
+    /// including sums that cancel to zero and products that are zeros of either sign.
+    #[test]
+    fn sparse_dots_match_dot_bit_for_bit() {
+        let values = [1.5, -2.25, 0.0, -0.0, 3.0e-300, -7.0];
+        for len in 1..9 {
+            let b: Vec<f64> = (0..len).map(|k| values[(k * 5 + 1) % values.len()]).collect();
+            for i in 0..len {
+                for (&vi, &vj) in values.iter().zip(values.iter().rev()) {
+                    let mut a = vec![-0.0; len];
+                    a[i] = vi;
+                    assert_eq!(unit_dot(&a, &b, i).to_bits(), dot(&a, &b).to_bits());
+                    for j in i + 1..len {
+                        a[j] = vj;
+                        let (pair, dense) = (pair_dot(&a, &b, [i, j]), dot(&a, &b));
+                        assert_eq!(pair.to_bits(), dense.to_bits(), "{a:?} . {b:?}");
+                        // A pair whose products cancel.
+                        let mut c = a.clone();
+                        (c[i], c[j]) = (b[j], -b[i]);
+                        assert_eq!(pair_dot(&c, &b, [i, j]).to_bits(), dot(&c, &b).to_bits());
+                        a[j] = 0.0;
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn bits_equal_compares_bit_patterns() {
         assert!(bits_equal(&[1.0, f64::NAN, -0.0], &[1.0, f64::NAN, -0.0]));

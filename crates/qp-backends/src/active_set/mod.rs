@@ -129,7 +129,8 @@ impl ActiveSetSettings {
 /// * under a diagonal `P`, the check's products with a bound or a row of two non-zero entries (a
 ///   priority row) take one or two multiplications, and its Gram factor skips the zeros before
 ///   each row's first non-zero entry (a chain of priority rows has a bidiagonal factor); every
-///   term left out is an exact zero, so the numbers are those of the dense loops;
+///   term left out is an exact zero, so the numbers are those of the dense loops (up to the sign
+///   of a zero);
 ///
 /// Changed data is always checked in full. A test walks through every kind of change (a
 /// right-hand side, a row's entries, a bound, a row or bound switched off or on, a row turning
