@@ -111,7 +111,9 @@ mod tests {
     fn sparse_dots_match_dot_bit_for_bit() {
         let values = [1.5, -2.25, 0.0, -0.0, 3.0e-300, -7.0];
         for len in 1..9 {
-            let b: Vec<f64> = (0..len).map(|k| values[(k * 5 + 1) % values.len()]).collect();
+            let b: Vec<f64> = (0..len)
+                .map(|k| values[(k * 5 + 1) % values.len()])
+                .collect();
             for i in 0..len {
                 for (&vi, &vj) in values.iter().zip(values.iter().rev()) {
                     let mut a = vec![-0.0; len];
